@@ -1,0 +1,245 @@
+//! Python binding of the immobilize engine: newtypes and one-line delegations.
+//! The documented API lives in the Python package (`python/immobilize`).
+
+mod errors;
+
+use num_bigint::BigInt;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+
+use immobilize::closure::{check_batch, check_grasp, BatchOptions, CheckOptions};
+use immobilize::kernel::{Dyadic, ExactParam};
+use immobilize::part::{Finger, FingerError, Orientation, Polygon as EnginePolygon};
+use immobilize::wrench::WrenchSet;
+
+use errors::{grasp_error, part_error, InvalidGraspError, InvalidPartError};
+
+/// A validated simple polygon (see `immobilize.Polygon`).
+#[pyclass(module = "immobilize._core", frozen)]
+struct Polygon {
+    inner: EnginePolygon,
+}
+
+fn param(py: Python<'_>, num: BigInt, den: BigInt, finger: Option<usize>) -> PyResult<ExactParam> {
+    ExactParam::from_ratio(num, den).map_err(|_| {
+        let e = FingerError::TOutOfRange { finger: finger.unwrap_or(0), edge: 0, t: "nan".into() };
+        grasp_error(py, &e, None)
+    })
+}
+
+fn parse_fingers(py: Python<'_>, fingers: &Bound<'_, PyAny>) -> PyResult<Vec<Finger>> {
+    let mut out = Vec::new();
+    for (k, item) in fingers.try_iter()?.enumerate() {
+        let item = item?;
+        let tup = item.cast::<PyTuple>().map_err(|_| PyValueError::new_err(format!("finger {k}: expected a tuple")))?;
+        let tag: String = tup.get_item(0)?.extract()?;
+        let index: i64 = tup.get_item(1)?.extract()?;
+        let index = if index < 0 { usize::MAX } else { index as usize };
+        match tag.as_str() {
+            "e" => {
+                let num: BigInt = tup.get_item(2)?.extract()?;
+                let den: BigInt = tup.get_item(3)?.extract()?;
+                out.push(Finger::Edge { edge: index, t: param(py, num, den, Some(k))? });
+            }
+            "v" => out.push(Finger::Vertex { vertex: index }),
+            _ => return Err(PyValueError::new_err(format!("finger {k}: unknown feature tag {tag:?}"))),
+        }
+    }
+    Ok(out)
+}
+
+fn parse_mu(py: Python<'_>, mu: Option<(BigInt, BigInt)>) -> PyResult<Option<ExactParam>> {
+    match mu {
+        None => Ok(None),
+        Some((n, d)) => ExactParam::from_ratio(n, d)
+            .map(Some)
+            .map_err(|_| grasp_error(py, &FingerError::BadMu { mu: "nan".into() }, None)),
+    }
+}
+
+fn certificate<'py>(py: Python<'py>, c: &[Dyadic; 3]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let f: Vec<f64> = c.iter().map(|x| x.to_f64()).collect();
+    let norm = f.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let unit: Vec<f64> = if norm > 0.0 && norm.is_finite() { f.iter().map(|x| x / norm).collect() } else { f };
+    d.set_item("wrench", unit)?;
+    d.set_item("exact", c.iter().map(|x| x.to_fraction_string()).collect::<Vec<_>>())?;
+    Ok(d)
+}
+
+#[pymethods]
+impl Polygon {
+    #[new]
+    fn new(py: Python<'_>, vertices: PyReadonlyArray2<'_, f64>) -> PyResult<Self> {
+        let a = vertices.as_array();
+        if a.ncols() != 2 {
+            return Err(PyValueError::new_err(format!("vertices must have shape (n, 2), got (n, {})", a.ncols())));
+        }
+        let v: Vec<[f64; 2]> = a.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+        EnginePolygon::new(v).map(|inner| Polygon { inner }).map_err(|e| part_error(py, &e))
+    }
+
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.len()
+    }
+
+    #[getter]
+    fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let flat: Vec<f64> = self.inner.vertices().iter().flat_map(|v| [v[0], v[1]]).collect();
+        flat.into_pyarray(py).reshape([self.inner.len(), 2]).expect("reshape")
+    }
+
+    #[getter]
+    fn orientation(&self) -> &'static str {
+        match self.inner.orientation() {
+            Orientation::CounterClockwise => "ccw",
+            Orientation::Clockwise => "cw",
+        }
+    }
+
+    #[getter]
+    fn is_rectilinear(&self) -> bool {
+        self.inner.is_rectilinear()
+    }
+
+    #[getter]
+    fn bbox(&self) -> (f64, f64, f64, f64) {
+        let b = self.inner.bbox();
+        (b[0], b[1], b[2], b[3])
+    }
+
+    fn concave_vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        self.inner.concave_vertices().into_iter().map(|i| i as i64).collect::<Vec<_>>().into_pyarray(py)
+    }
+
+    fn straight_vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        (0..self.inner.len())
+            .filter(|&i| self.inner.is_straight(i))
+            .map(|i| i as i64)
+            .collect::<Vec<_>>()
+            .into_pyarray(py)
+    }
+
+    fn edge_lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        (0..self.inner.len()).map(|i| self.inner.edge_length(i)).collect::<Vec<_>>().into_pyarray(py)
+    }
+
+    #[pyo3(signature = (fingers, mu=None, second_order=true, margin=true))]
+    fn check<'py>(
+        &self,
+        py: Python<'py>,
+        fingers: &Bound<'py, PyAny>,
+        mu: Option<(BigInt, BigInt)>,
+        second_order: bool,
+        margin: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let fs = parse_fingers(py, fingers)?;
+        let mu = parse_mu(py, mu)?;
+        let opts = CheckOptions { second_order, margin, certificates: true };
+        let v = py
+            .detach(|| check_grasp(&self.inner, &fs, mu.as_ref(), opts))
+            .map_err(|e| grasp_error(py, &e, None))?;
+        let d = PyDict::new(py);
+        d.set_item("form_closure", v.form_closure)?;
+        if let Some(fc) = v.force_closure {
+            d.set_item("force_closure", fc)?;
+        }
+        d.set_item("second_order", v.second_order)?;
+        d.set_item("margin", v.margin)?;
+        match &v.form_certificate {
+            Some(c) => d.set_item("form_certificate", certificate(py, c)?)?,
+            None => d.set_item("form_certificate", py.None())?,
+        }
+        match &v.force_certificate {
+            Some(c) => d.set_item("force_certificate", certificate(py, c)?)?,
+            None => d.set_item("force_certificate", py.None())?,
+        }
+        d.set_item("second_order_method", v.second_order_method.map(|m| m.name()))?;
+        Ok(d)
+    }
+
+    #[pyo3(signature = (features, t, is_vertex=None, mu=None, second_order=false, margin=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn check_batch<'py>(
+        &self,
+        py: Python<'py>,
+        features: PyReadonlyArray2<'py, i64>,
+        t: PyReadonlyArray2<'py, f64>,
+        is_vertex: Option<PyReadonlyArray2<'py, bool>>,
+        mu: Option<f64>,
+        second_order: bool,
+        margin: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let fa = features.as_array();
+        let ta = t.as_array();
+        if fa.shape() != ta.shape() {
+            return Err(PyValueError::new_err(format!(
+                "features and t must have the same shape, got {:?} and {:?}",
+                fa.shape(),
+                ta.shape()
+            )));
+        }
+        let k = fa.ncols();
+        let fvec: Vec<i64> = fa.iter().copied().collect();
+        let tvec: Vec<f64> = ta.iter().copied().collect();
+        let vvec: Option<Vec<bool>> = match &is_vertex {
+            None => None,
+            Some(v) => {
+                let va = v.as_array();
+                if va.shape() != fa.shape() {
+                    return Err(PyValueError::new_err(format!(
+                        "is_vertex must have the shape of features, got {:?} and {:?}",
+                        va.shape(),
+                        fa.shape()
+                    )));
+                }
+                Some(va.iter().copied().collect())
+            }
+        };
+        let opts = BatchOptions { second_order, margin };
+        let r = py
+            .detach(|| check_batch(&self.inner, k, &fvec, &tvec, vvec.as_deref(), mu, opts))
+            .map_err(|(g, e)| grasp_error(py, &e, Some(g)))?;
+        let d = PyDict::new(py);
+        d.set_item("form_closure", r.form_closure.into_pyarray(py))?;
+        if let Some(x) = r.force_closure {
+            d.set_item("force_closure", x.into_pyarray(py))?;
+        }
+        if let Some(x) = r.second_order {
+            d.set_item("second_order", x.into_pyarray(py))?;
+        }
+        if let Some(x) = r.margin {
+            d.set_item("margin", x.into_pyarray(py))?;
+        }
+        Ok(d)
+    }
+
+    #[pyo3(signature = (fingers, mu=None))]
+    fn finger_wrenches<'py>(
+        &self,
+        py: Python<'py>,
+        fingers: &Bound<'py, PyAny>,
+        mu: Option<(BigInt, BigInt)>,
+    ) -> PyResult<Bound<'py, PyList>> {
+        let fs = parse_fingers(py, fingers)?;
+        let mu = parse_mu(py, mu)?;
+        immobilize::closure::validate_fingers(&self.inner, &fs).map_err(|e| grasp_error(py, &e, None))?;
+        let ws = WrenchSet::new(&self.inner, &fs, mu.as_ref());
+        let rows: Vec<Vec<String>> =
+            ws.exact().iter().map(|w| w.iter().map(|x| x.to_fraction_string()).collect()).collect();
+        PyList::new(py, rows)
+    }
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Polygon>()?;
+    m.add("InvalidPartError", m.py().get_type::<InvalidPartError>())?;
+    m.add("InvalidGraspError", m.py().get_type::<InvalidGraspError>())?;
+    m.add("MAX_FINGERS", immobilize::closure::MAX_FINGERS)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

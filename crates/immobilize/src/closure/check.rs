@@ -1,0 +1,138 @@
+//! The verdicts for one grasp: validation, form and force closure, second order, margin.
+
+use super::margin::margin;
+use super::positive_span::{positive_span, Separator};
+use super::second_order::{second_order_immobile, SecondOrderMethod};
+use crate::kernel::{Dyadic, ExactParam, Sign};
+use crate::part::{Finger, FingerError, Polygon};
+use crate::wrench::WrenchSet;
+
+/// Grasps of more fingers than this are refused (the O(m^3) tests stay instant).
+pub const MAX_FINGERS: usize = 8;
+
+/// What to compute besides form closure.
+#[derive(Clone, Copy, Debug)]
+pub struct CheckOptions {
+    pub second_order: bool,
+    pub margin: bool,
+    /// Build exact certificate vectors for negative verdicts.
+    pub certificates: bool,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        CheckOptions { second_order: true, margin: true, certificates: true }
+    }
+}
+
+/// The verdicts on one grasp.
+#[derive(Clone, Debug)]
+pub struct GraspVerdict {
+    pub form_closure: bool,
+    /// For a negative form-closure verdict: a wrench c with `c . g >= 0` for every
+    /// frictionless generator g (exact, in the engine's wrench coordinates).
+    pub form_certificate: Option<[Dyadic; 3]>,
+    /// Only when a friction coefficient was given.
+    pub force_closure: Option<bool>,
+    pub force_certificate: Option<[Dyadic; 3]>,
+    pub second_order: Option<bool>,
+    pub second_order_method: Option<SecondOrderMethod>,
+    /// Only for form-closure grasps (see [`super::margin`]).
+    pub margin: Option<f64>,
+}
+
+/// Checks that fingers can be placed on the part.
+pub fn validate_fingers(part: &Polygon, fingers: &[Finger]) -> Result<(), FingerError> {
+    if fingers.is_empty() {
+        return Err(FingerError::NoFingers);
+    }
+    if fingers.len() > MAX_FINGERS {
+        return Err(FingerError::TooMany { count: fingers.len(), max: MAX_FINGERS });
+    }
+    let n = part.len();
+    for (k, f) in fingers.iter().enumerate() {
+        match f {
+            Finger::Edge { edge, t } => {
+                if *edge >= n {
+                    return Err(FingerError::MissingEdge { finger: k, edge: *edge, n });
+                }
+                let inside = t.cmp_int(0) == std::cmp::Ordering::Greater && t.cmp_int(1) == std::cmp::Ordering::Less;
+                if !inside {
+                    return Err(FingerError::TOutOfRange { finger: k, edge: *edge, t: format!("{}", t.value()) });
+                }
+            }
+            Finger::Vertex { vertex } => {
+                if *vertex >= n {
+                    return Err(FingerError::MissingVertex { finger: k, vertex: *vertex, n });
+                }
+                if !part.is_concave(*vertex) {
+                    return Err(FingerError::ConvexVertex {
+                        finger: k,
+                        vertex: *vertex,
+                        straight: part.is_straight(*vertex),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks a friction coefficient: finite (guaranteed by construction) and `>= 0`.
+pub fn validate_mu(mu: &ExactParam) -> Result<(), FingerError> {
+    if mu.num().sign() == Sign::Negative {
+        return Err(FingerError::BadMu { mu: format!("{}", mu.value()) });
+    }
+    Ok(())
+}
+
+/// All verdicts on one grasp. Every boolean is decided exactly.
+pub fn check_grasp(
+    part: &Polygon,
+    fingers: &[Finger],
+    mu: Option<&ExactParam>,
+    opts: CheckOptions,
+) -> Result<GraspVerdict, FingerError> {
+    validate_fingers(part, fingers)?;
+    if let Some(m) = mu {
+        validate_mu(m)?;
+    }
+    let ws = WrenchSet::new(part, fingers, None);
+    let form = positive_span(&ws);
+    let cert = |sep: &Separator, ws: &WrenchSet| if opts.certificates { Some(sep.vector(ws)) } else { None };
+    let form_certificate = form.as_ref().err().and_then(|s| cert(s, &ws));
+    let form_closure = form.is_ok();
+    let (force_closure, force_certificate) = match mu {
+        None => (None, None),
+        Some(m) if form_closure => {
+            let _ = m;
+            // Friction cones contain the normals: form closure implies force closure.
+            (Some(true), None)
+        }
+        Some(m) => {
+            let fws = WrenchSet::new(part, fingers, Some(m));
+            match positive_span(&fws) {
+                Ok(()) => (Some(true), None),
+                Err(s) => (Some(false), cert(&s, &fws)),
+            }
+        }
+    };
+    let (second_order, second_order_method) = if !opts.second_order {
+        (None, None)
+    } else if form_closure {
+        (Some(true), Some(SecondOrderMethod::FormClosure))
+    } else {
+        let (ok, how) = second_order_immobile(&ws);
+        (Some(ok), Some(how))
+    };
+    let margin = if opts.margin && form_closure { Some(margin(part, fingers, &ws)) } else { None };
+    Ok(GraspVerdict {
+        form_closure,
+        form_certificate,
+        force_closure,
+        force_certificate,
+        second_order,
+        second_order_method,
+        margin,
+    })
+}

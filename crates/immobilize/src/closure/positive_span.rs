@@ -1,0 +1,95 @@
+//! Does a finite set of wrenches positively span R^3?
+//!
+//! G positively spans R^3 exactly when no nonzero c has `c . g >= 0` for every g in G
+//! (otherwise the external wrench c could not be resisted). The cone
+//! `C = {c : c . g >= 0 for all g}` is polyhedral; if it is not {0} it either contains a
+//! line (then G has rank at most 2 and c can be taken orthogonal to all of G) or it has
+//! an extreme ray, on which two independent constraints are tight. Either way some
+//! `c = +-(g_i x g_j)` works, unless every pair is parallel (rank 1), where
+//! `c = g_0 x e_axis` does. So the test enumerates pairs and reads the signs
+//! `det(g_i, g_j, g_k) = (g_i x g_j) . g_k`: O(m^3) orientation predicates for m
+//! generators, each decided exactly (filter, then exact fallback), stopping at the first
+//! separating pair. The failing pair is kept as an exact certificate.
+
+use crate::kernel::{cross3, Dyadic, Sign};
+use crate::wrench::WrenchSet;
+
+/// A wrench c with `c . g >= 0` for every generator g: the fingers cannot resist the
+/// external wrench c. Stored symbolically; [`Separator::vector`] computes it exactly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Separator {
+    /// `c = s (g_i x g_j)`.
+    Pair { i: usize, j: usize, sign: Sign },
+    /// All generators parallel to `g_i`: `c = g_i x e_axis`.
+    Axis { i: usize, axis: usize },
+}
+
+impl Separator {
+    /// The exact certificate vector, in the coordinates of the (rescaled) generators.
+    pub fn vector(&self, ws: &WrenchSet) -> [Dyadic; 3] {
+        let e = ws.exact();
+        match *self {
+            Separator::Pair { i, j, sign } => {
+                let c = cross3(&e[i], &e[j]);
+                if sign == Sign::Negative {
+                    [c[0].neg(), c[1].neg(), c[2].neg()]
+                } else {
+                    c
+                }
+            }
+            Separator::Axis { i, axis } => {
+                let mut u = [Dyadic::zero(), Dyadic::zero(), Dyadic::zero()];
+                u[axis] = Dyadic::one();
+                cross3(&e[i], &u)
+            }
+        }
+    }
+}
+
+/// `Ok(())` when the generators positively span R^3, else a separating wrench.
+pub fn positive_span(ws: &WrenchSet) -> Result<(), Separator> {
+    let m = ws.len();
+    assert!(m > 0, "positive_span of an empty wrench set");
+    let mut independent_pair = false;
+    for i in 0..m {
+        for j in i + 1..m {
+            if ws.parallel(i, j) {
+                continue;
+            }
+            independent_pair = true;
+            let (mut pos, mut neg) = (false, false);
+            for k in 0..m {
+                if k == i || k == j {
+                    continue;
+                }
+                match ws.orient(i, j, k) {
+                    Sign::Positive => pos = true,
+                    Sign::Negative => neg = true,
+                    Sign::Zero => {}
+                }
+                if pos && neg {
+                    break;
+                }
+            }
+            if !neg {
+                return Err(Separator::Pair { i, j, sign: Sign::Positive });
+            }
+            if !pos {
+                return Err(Separator::Pair { i, j, sign: Sign::Negative });
+            }
+        }
+    }
+    if independent_pair {
+        return Ok(());
+    }
+    // Rank 1: choose an axis not parallel to g_0.
+    let e = ws.exact();
+    let axis = (0..3)
+        .find(|&a| {
+            let mut u = [Dyadic::zero(), Dyadic::zero(), Dyadic::zero()];
+            u[a] = Dyadic::one();
+            cross3(&e[0], &u).iter().any(|x| !x.sign().is_zero())
+        })
+        .expect("a nonzero wrench is not parallel to every axis");
+    Err(Separator::Axis { i: 0, axis })
+}

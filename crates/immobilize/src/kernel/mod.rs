@@ -1,0 +1,84 @@
+//! Number types and exact sign predicates.
+//!
+//! Every yes/no the engine reports is the sign of a polynomial in the input numbers
+//! (coordinates, finger parameters, friction coefficients). An `f64` input is an exact
+//! dyadic rational, so such a sign is well defined. We evaluate each polynomial twice at
+//! most:
+//!
+//! 1. in [`Approx`]: a double together with a rigorous bound on its absolute error,
+//!    tracked operation by operation with error-free transformations (TwoSum, TwoProduct),
+//!    so computations that happen to be exact (integer or small dyadic data, the usual
+//!    case in CAD files) carry a zero error bound and decide even a zero sign;
+//! 2. only if that is inconclusive, in [`Dyadic`]: an exact big-integer mantissa with a
+//!    binary exponent. No division is ever needed: rational parameters `p/q` enter as a
+//!    positive rescaling by `q`, which keeps every sign.
+//!
+//! The number type picks the kernel: predicates are written once, generically over
+//! [`Ring`], as in georust's `robust` and CGAL's filtered kernels.
+
+mod approx;
+mod dyadic;
+mod param;
+mod ring;
+mod sign;
+
+pub use approx::Approx;
+pub use dyadic::Dyadic;
+pub use param::ExactParam;
+pub use ring::{cross3, det2, det3, dot3, Ring};
+pub use sign::Sign;
+
+/// Sign of a polynomial given generically: filtered first, exact on demand.
+pub fn filtered_sign<F>(f: F) -> Sign
+where
+    F: Fn(Kernel) -> KernelValue,
+{
+    match f(Kernel::Approx) {
+        KernelValue::Approx(a) => match a.sign() {
+            Some(s) => s,
+            None => match f(Kernel::Exact) {
+                KernelValue::Exact(e) => e.sign(),
+                KernelValue::Approx(_) => unreachable!("exact kernel returned an approximation"),
+            },
+        },
+        KernelValue::Exact(e) => e.sign(),
+    }
+}
+
+/// Which kernel a generic evaluation should run in (see [`filtered_sign`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    Approx,
+    Exact,
+}
+
+/// A value computed in one of the kernels.
+pub enum KernelValue {
+    Approx(Approx),
+    Exact(Dyadic),
+}
+
+/// Exact sign of `a.x*b.y - a.y*b.x` style expressions on raw doubles: orientation of
+/// three points, decided exactly by Shewchuk's adaptive predicate.
+pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
+    let v = robust::orient2d(
+        robust::Coord { x: a[0], y: a[1] },
+        robust::Coord { x: b[0], y: b[1] },
+        robust::Coord { x: c[0], y: c[1] },
+    );
+    Sign::of_f64(v)
+}
+
+/// Exact sign of the dot product `(b - a) . (c - b)` of two coordinate differences.
+pub fn dot_diff_sign(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
+    fn eval<R: Ring>(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> R {
+        let ux = R::from_f64(b[0]).sub(&R::from_f64(a[0]));
+        let uy = R::from_f64(b[1]).sub(&R::from_f64(a[1]));
+        let vx = R::from_f64(c[0]).sub(&R::from_f64(b[0]));
+        let vy = R::from_f64(c[1]).sub(&R::from_f64(b[1]));
+        ux.mul(&vx).add(&uy.mul(&vy))
+    }
+    eval::<Approx>(a, b, c)
+        .sign()
+        .unwrap_or_else(|| eval::<Dyadic>(a, b, c).sign())
+}

@@ -1,0 +1,368 @@
+//! Simple polygons: validation, orientation, concave vertices.
+//!
+//! Validation decides everything exactly: repeated vertices by comparing doubles,
+//! self-intersections with Shewchuk's orientation predicate. Vertices stay in file order;
+//! the orientation is a sign that flips the inward normals, so every index a user sees
+//! is the one in their file.
+
+use crate::kernel::{orient2d, dot_diff_sign, Approx, Dyadic, Ring, Sign};
+
+/// Orientation of the vertex order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Orientation {
+    CounterClockwise,
+    Clockwise,
+}
+
+/// Why a vertex list is not a simple polygon. Indices are file-order vertex and edge
+/// indices.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PolygonError {
+    TooFewVertices { n: usize },
+    NonFinite { vertex: usize },
+    RepeatedVertex { first: usize, second: usize, at: [f64; 2] },
+    ZeroLengthEdge { edge: usize },
+    SelfIntersection { first: usize, second: usize, at: [f64; 2] },
+}
+
+impl std::fmt::Display for PolygonError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PolygonError::TooFewVertices { n } => {
+                write!(f, "a polygon needs at least 3 vertices, got {n}")
+            }
+            PolygonError::NonFinite { vertex } => {
+                write!(f, "vertex v{vertex} has a non-finite coordinate")
+            }
+            PolygonError::RepeatedVertex { first, second, at } => write!(
+                f,
+                "vertices v{first} and v{second} are both at ({}, {})",
+                at[0], at[1]
+            ),
+            PolygonError::ZeroLengthEdge { edge } => {
+                write!(f, "edge e{edge} has zero length (its two vertices coincide)")
+            }
+            PolygonError::SelfIntersection { first, second, at } => write!(
+                f,
+                "edges e{first} and e{second} intersect near ({}, {}): the polygon is not simple",
+                at[0], at[1]
+            ),
+        }
+    }
+}
+
+impl std::error::Error for PolygonError {}
+
+/// A simple polygon with validated vertices in file order.
+#[derive(Clone, Debug)]
+pub struct Polygon {
+    vertices: Vec<[f64; 2]>,
+    orientation: Orientation,
+    /// `concave[i]`: vertex i is reflex (interior angle > pi).
+    concave: Vec<bool>,
+    /// `straight[i]`: vertex i has a straight angle (its edges are collinear).
+    straight: Vec<bool>,
+}
+
+impl Polygon {
+    /// Validates and builds a polygon. Errors name the first problem found, checked in
+    /// the order: size, finiteness, zero-length edges, repeated vertices, intersections.
+    pub fn new(vertices: Vec<[f64; 2]>) -> Result<Polygon, PolygonError> {
+        let n = vertices.len();
+        if n < 3 {
+            return Err(PolygonError::TooFewVertices { n });
+        }
+        if let Some(i) = vertices.iter().position(|v| !v[0].is_finite() || !v[1].is_finite()) {
+            return Err(PolygonError::NonFinite { vertex: i });
+        }
+        for i in 0..n {
+            if vertices[i] == vertices[(i + 1) % n] {
+                return Err(PolygonError::ZeroLengthEdge { edge: i });
+            }
+        }
+        check_repeated(&vertices)?;
+        check_simple(&vertices)?;
+        let orientation = match signed_area_sign(&vertices) {
+            Sign::Positive => Orientation::CounterClockwise,
+            Sign::Negative => Orientation::Clockwise,
+            // A simple polygon with >= 3 distinct vertices and no overlaps has area.
+            Sign::Zero => unreachable!("validated simple polygon with zero area"),
+        };
+        let sigma = if orientation == Orientation::CounterClockwise { Sign::Positive } else { Sign::Negative };
+        let mut concave = vec![false; n];
+        let mut straight = vec![false; n];
+        for i in 0..n {
+            let turn = orient2d(vertices[(i + n - 1) % n], vertices[i], vertices[(i + 1) % n]);
+            match turn.times(sigma) {
+                Sign::Negative => concave[i] = true,
+                Sign::Zero => straight[i] = true,
+                Sign::Positive => {}
+            }
+        }
+        Ok(Polygon { vertices, orientation, concave, straight })
+    }
+
+    pub fn len(&self) -> usize {
+        self.vertices.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.vertices.is_empty()
+    }
+    pub fn vertices(&self) -> &[[f64; 2]] {
+        &self.vertices
+    }
+    pub fn vertex(&self, i: usize) -> [f64; 2] {
+        self.vertices[i % self.vertices.len()]
+    }
+    /// The endpoints of edge `e<i>`.
+    pub fn edge(&self, i: usize) -> ([f64; 2], [f64; 2]) {
+        (self.vertex(i), self.vertex(i + 1))
+    }
+    pub fn orientation(&self) -> Orientation {
+        self.orientation
+    }
+    /// +1 for counter-clockwise, -1 for clockwise: the factor that turns the left normal
+    /// of an edge into its inward normal.
+    pub fn sigma(&self) -> f64 {
+        match self.orientation {
+            Orientation::CounterClockwise => 1.0,
+            Orientation::Clockwise => -1.0,
+        }
+    }
+    pub fn is_concave(&self, i: usize) -> bool {
+        self.concave[i]
+    }
+    pub fn is_straight(&self, i: usize) -> bool {
+        self.straight[i]
+    }
+    /// Indices of the concave (reflex) vertices, increasing.
+    pub fn concave_vertices(&self) -> Vec<usize> {
+        (0..self.len()).filter(|&i| self.concave[i]).collect()
+    }
+    /// Every edge axis-parallel.
+    pub fn is_rectilinear(&self) -> bool {
+        (0..self.len()).all(|i| {
+            let (a, b) = self.edge(i);
+            a[0] == b[0] || a[1] == b[1]
+        })
+    }
+    /// `[xmin, ymin, xmax, ymax]`.
+    pub fn bbox(&self) -> [f64; 4] {
+        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for v in &self.vertices {
+            b[0] = b[0].min(v[0]);
+            b[1] = b[1].min(v[1]);
+            b[2] = b[2].max(v[0]);
+            b[3] = b[3].max(v[1]);
+        }
+        b
+    }
+    /// Euclidean edge length (a construction, rounded).
+    pub fn edge_length(&self, i: usize) -> f64 {
+        let (a, b) = self.edge(i);
+        (b[0] - a[0]).hypot(b[1] - a[1])
+    }
+    /// Length of the bounding-box diagonal (a construction, rounded).
+    pub fn diameter_bound(&self) -> f64 {
+        let b = self.bbox();
+        (b[2] - b[0]).hypot(b[3] - b[1])
+    }
+}
+
+fn check_repeated(vertices: &[[f64; 2]]) -> Result<(), PolygonError> {
+    let mut order: Vec<usize> = (0..vertices.len()).collect();
+    order.sort_by(|&i, &j| {
+        vertices[i][0]
+            .total_cmp(&vertices[j][0])
+            .then(vertices[i][1].total_cmp(&vertices[j][1]))
+            .then(i.cmp(&j))
+    });
+    let mut found: Option<(usize, usize)> = None;
+    for w in order.windows(2) {
+        let (i, j) = (w[0], w[1]);
+        // -0.0 and 0.0 are the same point.
+        if vertices[i][0] == vertices[j][0] && vertices[i][1] == vertices[j][1] {
+            let pair = (i.min(j), i.max(j));
+            if found.map_or(true, |f| pair < f) {
+                found = Some(pair);
+            }
+        }
+    }
+    match found {
+        Some((first, second)) => Err(PolygonError::RepeatedVertex { first, second, at: vertices[first] }),
+        None => Ok(()),
+    }
+}
+
+/// Do closed segments ab and cd share a point? Exact.
+fn segments_intersect(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
+    let o1 = orient2d(a, b, c);
+    let o2 = orient2d(a, b, d);
+    let o3 = orient2d(c, d, a);
+    let o4 = orient2d(c, d, b);
+    if o1.times(o2) == Sign::Negative && o3.times(o4) == Sign::Negative {
+        return true;
+    }
+    // An endpoint on the other segment (touching, or collinear overlap).
+    (o1.is_zero() && within(a, b, c))
+        || (o2.is_zero() && within(a, b, d))
+        || (o3.is_zero() && within(c, d, a))
+        || (o4.is_zero() && within(c, d, b))
+}
+
+/// For r collinear with pq: is r inside the closed box of pq (so on the segment)?
+fn within(p: [f64; 2], q: [f64; 2], r: [f64; 2]) -> bool {
+    r[0] >= p[0].min(q[0]) && r[0] <= p[0].max(q[0]) && r[1] >= p[1].min(q[1]) && r[1] <= p[1].max(q[1])
+}
+
+/// A rounded intersection point of two segments, for error messages only.
+fn approx_meeting_point(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> [f64; 2] {
+    let r = [b[0] - a[0], b[1] - a[1]];
+    let s = [d[0] - c[0], d[1] - c[1]];
+    let den = r[0] * s[1] - r[1] * s[0];
+    if den == 0.0 {
+        // Collinear overlap: report an endpoint that lies on the other segment.
+        for (p, q, x) in [(a, b, c), (a, b, d), (c, d, a), (c, d, b)] {
+            if orient2d(p, q, x).is_zero() && within(p, q, x) {
+                return x;
+            }
+        }
+        return c;
+    }
+    let t = ((c[0] - a[0]) * s[1] - (c[1] - a[1]) * s[0]) / den;
+    [a[0] + t * r[0], a[1] + t * r[1]]
+}
+
+/// Exact simplicity test: non-adjacent edges share no point, adjacent edges share only
+/// their common vertex. Edges are swept in order of their left end so that only pairs
+/// with overlapping x-ranges are tested.
+fn check_simple(v: &[[f64; 2]]) -> Result<(), PolygonError> {
+    let n = v.len();
+    let edge = |i: usize| (v[i], v[(i + 1) % n]);
+    let mut order: Vec<usize> = (0..n).collect();
+    let xmin = |i: usize| v[i][0].min(v[(i + 1) % n][0]);
+    let xmax = |i: usize| v[i][0].max(v[(i + 1) % n][0]);
+    order.sort_by(|&i, &j| xmin(i).total_cmp(&xmin(j)).then(i.cmp(&j)));
+    let mut active: Vec<usize> = Vec::new();
+    let mut best: Option<(usize, usize)> = None;
+    for &i in &order {
+        let x0 = xmin(i);
+        active.retain(|&j| xmax(j) >= x0);
+        let (a, b) = edge(i);
+        let (ylo, yhi) = (a[1].min(b[1]), a[1].max(b[1]));
+        for &j in &active {
+            let (c, d) = edge(j);
+            if c[1].max(d[1]) < ylo || c[1].min(d[1]) > yhi {
+                continue;
+            }
+            let (lo, hi) = (i.min(j), i.max(j));
+            let bad = if hi == lo + 1 || (lo == 0 && hi == n - 1) {
+                // Adjacent: the shared vertex is where the second edge starts.
+                let (p, q, r) = if hi == lo + 1 { (v[lo], v[hi], v[(hi + 1) % n]) } else { (v[n - 1], v[0], v[1]) };
+                adjacent_overlap(p, q, r)
+            } else {
+                segments_intersect(a, b, c, d)
+            };
+            if bad && best.map_or(true, |f| (lo, hi) < f) {
+                best = Some((lo, hi));
+            }
+        }
+        active.push(i);
+    }
+    match best {
+        Some((first, second)) => {
+            let (a, b) = edge(first);
+            let (c, d) = edge(second);
+            Err(PolygonError::SelfIntersection { first, second, at: approx_meeting_point(a, b, c, d) })
+        }
+        None => Ok(()),
+    }
+}
+
+/// Edges pq and qr (sharing q) overlap beyond q exactly when they are collinear and qr
+/// turns back along pq.
+fn adjacent_overlap(p: [f64; 2], q: [f64; 2], r: [f64; 2]) -> bool {
+    orient2d(p, q, r).is_zero() && dot_diff_sign(p, q, r) == Sign::Negative
+}
+
+/// Exact sign of twice the signed area.
+fn signed_area_sign(v: &[[f64; 2]]) -> Sign {
+    fn eval<R: Ring>(v: &[[f64; 2]]) -> R {
+        let n = v.len();
+        // Translate to the first vertex: smaller terms, same area.
+        let o = [R::from_f64(v[0][0]), R::from_f64(v[0][1])];
+        let mut acc = R::from_f64(0.0);
+        for i in 1..n - 1 {
+            let ax = R::from_f64(v[i][0]).sub(&o[0]);
+            let ay = R::from_f64(v[i][1]).sub(&o[1]);
+            let bx = R::from_f64(v[i + 1][0]).sub(&o[0]);
+            let by = R::from_f64(v[i + 1][1]).sub(&o[1]);
+            acc = acc.add(&ax.mul(&by).sub(&ay.mul(&bx)));
+        }
+        acc
+    }
+    eval::<Approx>(v).sign().unwrap_or_else(|| eval::<Dyadic>(v).sign())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn l_shape() -> Vec<[f64; 2]> {
+        vec![[0.0, 0.0], [3.0, 0.0], [3.0, 1.0], [1.0, 1.0], [1.0, 3.0], [0.0, 3.0]]
+    }
+
+    #[test]
+    fn l_shape_has_one_concave_vertex_in_both_orientations() {
+        let p = Polygon::new(l_shape()).unwrap();
+        assert_eq!(p.orientation(), Orientation::CounterClockwise);
+        assert_eq!(p.concave_vertices(), vec![3]);
+        let mut r = l_shape();
+        r.reverse();
+        let q = Polygon::new(r).unwrap();
+        assert_eq!(q.orientation(), Orientation::Clockwise);
+        assert_eq!(q.concave_vertices(), vec![2]);
+        assert!(p.is_rectilinear());
+    }
+
+    #[test]
+    fn straight_vertex_is_not_concave() {
+        let p = Polygon::new(vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]).unwrap();
+        assert!(p.is_straight(1));
+        assert!(!p.is_concave(1));
+    }
+
+    #[test]
+    fn errors() {
+        assert_eq!(Polygon::new(vec![[0.0, 0.0], [1.0, 0.0]]).unwrap_err(), PolygonError::TooFewVertices { n: 2 });
+        assert!(matches!(
+            Polygon::new(vec![[0.0, 0.0], [1.0, f64::NAN], [0.0, 1.0]]).unwrap_err(),
+            PolygonError::NonFinite { vertex: 1 }
+        ));
+        assert!(matches!(
+            Polygon::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]).unwrap_err(),
+            PolygonError::ZeroLengthEdge { edge: 1 }
+        ));
+        assert!(matches!(
+            Polygon::new(vec![[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [2.0, 2.0], [0.0, 2.0], [1.0, 1.0]]).unwrap_err(),
+            PolygonError::RepeatedVertex { first: 2, second: 5, .. }
+        ));
+        // bow tie
+        assert!(matches!(
+            Polygon::new(vec![[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]).unwrap_err(),
+            PolygonError::SelfIntersection { first: 0, second: 2, .. }
+        ));
+        // spike folding back along itself
+        assert!(matches!(
+            Polygon::new(vec![[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]]).unwrap_err(),
+            PolygonError::SelfIntersection { .. }
+        ));
+        // all collinear
+        assert!(Polygon::new(vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]).is_err());
+        // a vertex touching a non-adjacent edge
+        assert!(matches!(
+            Polygon::new(vec![[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [2.0, 0.0], [0.0, 4.0]]).unwrap_err(),
+            PolygonError::SelfIntersection { .. }
+        ));
+    }
+}

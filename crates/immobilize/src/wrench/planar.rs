@@ -1,0 +1,169 @@
+use std::cell::OnceCell;
+
+use crate::kernel::{cross3, det3, Approx, Dyadic, ExactParam, Ring, Sign};
+use crate::part::{Finger, Polygon};
+
+/// Where a generator's point of application lies.
+#[derive(Clone, Debug)]
+pub enum PointOfApplication {
+    /// On the edge `a + t d` of its normal.
+    OnEdge(ExactParam),
+    /// At a fixed point (a concave vertex).
+    At([f64; 2]),
+}
+
+/// The recipe of one generator wrench: the edge whose inward normal it pushes along,
+/// where it is applied, and which friction-cone edge (if any) it is.
+#[derive(Clone, Debug)]
+pub struct GeneratorSource {
+    pub a: [f64; 2],
+    pub b: [f64; 2],
+    /// +1 when the inward normal is the left normal of `b - a`, -1 otherwise.
+    pub sigma: f64,
+    pub point: PointOfApplication,
+    /// `(mu, +1 | -1)`: the cone edge `n + s mu d`.
+    pub friction: Option<(ExactParam, f64)>,
+    /// Index of the finger (in the grasp) that produces it.
+    pub finger: usize,
+}
+
+impl GeneratorSource {
+    /// The (positively rescaled) wrench in the ring R.
+    pub fn eval<R: Ring>(&self) -> [R; 3] {
+        let ax = R::from_f64(self.a[0]);
+        let ay = R::from_f64(self.a[1]);
+        let dx = R::from_f64(self.b[0]).sub(&ax);
+        let dy = R::from_f64(self.b[1]).sub(&ay);
+        let (nx, ny) = if self.sigma > 0.0 { (dy.neg(), dx.clone()) } else { (dy.clone(), dx.neg()) };
+        let (fx, fy) = match &self.friction {
+            None => (nx, ny),
+            Some((mu, s)) => {
+                let (num, den) = R::from_param(mu);
+                let (tx, ty) = (num.mul(&dx), num.mul(&dy));
+                let (bx, by) = (den.mul(&nx), den.mul(&ny));
+                if *s > 0.0 {
+                    (bx.add(&tx), by.add(&ty))
+                } else {
+                    (bx.sub(&tx), by.sub(&ty))
+                }
+            }
+        };
+        match &self.point {
+            PointOfApplication::OnEdge(t) => {
+                // w * den_t = (den f, den (a x f) + num (d x f))
+                let (num, den) = R::from_param(t);
+                let axf = ax.mul(&fy).sub(&ay.mul(&fx));
+                let dxf = dx.mul(&fy).sub(&dy.mul(&fx));
+                [den.mul(&fx), den.mul(&fy), den.mul(&axf).add(&num.mul(&dxf))]
+            }
+            PointOfApplication::At(p) => {
+                let px = R::from_f64(p[0]);
+                let py = R::from_f64(p[1]);
+                let pxf = px.mul(&fy).sub(&py.mul(&fx));
+                [fx, fy, pxf]
+            }
+        }
+    }
+}
+
+/// One generator with its filtered value.
+#[derive(Clone, Debug)]
+pub struct Generator {
+    pub source: GeneratorSource,
+    pub approx: [Approx; 3],
+}
+
+/// The generator wrenches of a grasp, with exact values computed on first need.
+#[derive(Debug)]
+pub struct WrenchSet {
+    gens: Vec<Generator>,
+    exact: OnceCell<Vec<[Dyadic; 3]>>,
+}
+
+impl WrenchSet {
+    /// The generators of already validated fingers: one per frictionless edge finger,
+    /// two per concave vertex; friction doubles each.
+    pub fn new(part: &Polygon, fingers: &[Finger], mu: Option<&ExactParam>) -> WrenchSet {
+        let sigma = part.sigma();
+        let mut gens = Vec::with_capacity(fingers.len() * 4);
+        let mut push = |a: [f64; 2], b: [f64; 2], point: PointOfApplication, finger: usize| {
+            let mut add = |friction: Option<(ExactParam, f64)>| {
+                let source = GeneratorSource { a, b, sigma, point: point.clone(), friction, finger };
+                let approx = source.eval::<Approx>();
+                gens.push(Generator { source, approx });
+            };
+            match mu {
+                None => add(None),
+                Some(m) => {
+                    add(Some((m.clone(), 1.0)));
+                    add(Some((m.clone(), -1.0)));
+                }
+            }
+        };
+        for (k, f) in fingers.iter().enumerate() {
+            match f {
+                Finger::Edge { edge, t } => {
+                    let (a, b) = part.edge(*edge);
+                    push(a, b, PointOfApplication::OnEdge(t.clone()), k);
+                }
+                Finger::Vertex { vertex } => {
+                    let n = part.len();
+                    let v = part.vertex(*vertex);
+                    let (pa, pb) = part.edge((*vertex + n - 1) % n);
+                    push(pa, pb, PointOfApplication::At(v), k);
+                    let (na, nb) = part.edge(*vertex);
+                    push(na, nb, PointOfApplication::At(v), k);
+                }
+            }
+        }
+        WrenchSet { gens, exact: OnceCell::new() }
+    }
+
+    pub fn len(&self) -> usize {
+        self.gens.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.gens.is_empty()
+    }
+    pub fn generators(&self) -> &[Generator] {
+        &self.gens
+    }
+
+    /// Exact generator values (rescaled by positive factors).
+    pub fn exact(&self) -> &[[Dyadic; 3]] {
+        self.exact.get_or_init(|| self.gens.iter().map(|g| g.source.eval::<Dyadic>()).collect())
+    }
+
+    /// Exact sign of `det(w_i, w_j, w_k)`.
+    pub fn orient(&self, i: usize, j: usize, k: usize) -> Sign {
+        let g = &self.gens;
+        if let Some(s) = det3(&g[i].approx, &g[j].approx, &g[k].approx).sign() {
+            return s;
+        }
+        let e = self.exact();
+        det3(&e[i], &e[j], &e[k]).sign()
+    }
+
+    /// Exactly: is `w_i x w_j == 0` (parallel or antiparallel)?
+    pub fn parallel(&self, i: usize, j: usize) -> bool {
+        let c = cross3(&self.gens[i].approx, &self.gens[j].approx);
+        let mut unknown = false;
+        for x in &c {
+            match x.sign() {
+                Some(Sign::Zero) => {}
+                Some(_) => return false,
+                None => unknown = true,
+            }
+        }
+        if !unknown {
+            return true;
+        }
+        let e = self.exact();
+        cross3(&e[i], &e[j]).iter().all(|x| x.sign().is_zero())
+    }
+
+    /// Exact sign of the dot product `w_i . c` with an exact vector c.
+    pub fn dot_exact(&self, i: usize, c: &[Dyadic; 3]) -> Sign {
+        crate::kernel::dot3(&self.exact()[i], c).sign()
+    }
+}
