@@ -1,7 +1,7 @@
 //! The verdicts for one grasp: validation, form and force closure, second order, margin.
 
 use super::margin::margin;
-use super::positive_span::{positive_span, Separator};
+use super::positive_span::{positive_span, spans, Separator};
 use super::second_order::{second_order_immobile, SecondOrderMethod};
 use crate::kernel::{Dyadic, ExactParam, Sign};
 use crate::part::{Finger, FingerError, Polygon};
@@ -80,7 +80,7 @@ pub fn validate_fingers(part: &Polygon, fingers: &[Finger]) -> Result<(), Finger
 
 /// Checks a friction coefficient: finite (guaranteed by construction) and `>= 0`.
 pub fn validate_mu(mu: &ExactParam) -> Result<(), FingerError> {
-    if mu.num().sign() == Sign::Negative {
+    if mu.sign() == Sign::Negative {
         return Err(FingerError::BadMu { mu: format!("{}", mu.value()) });
     }
     Ok(())
@@ -98,23 +98,25 @@ pub fn check_grasp(
         validate_mu(m)?;
     }
     let ws = WrenchSet::new(part, fingers, None);
-    let form = positive_span(&ws);
     let cert = |sep: &Separator, ws: &WrenchSet| if opts.certificates { Some(sep.vector(ws)) } else { None };
-    let form_certificate = form.as_ref().err().and_then(|s| cert(s, &ws));
-    let form_closure = form.is_ok();
+    let decide = |ws: &WrenchSet| -> (bool, Option<[Dyadic; 3]>) {
+        if opts.certificates {
+            match positive_span(ws) {
+                Ok(()) => (true, None),
+                Err(s) => (false, cert(&s, ws)),
+            }
+        } else {
+            (spans(ws), None)
+        }
+    };
+    let (form_closure, form_certificate) = decide(&ws);
     let (force_closure, force_certificate) = match mu {
         None => (None, None),
-        Some(m) if form_closure => {
-            let _ = m;
-            // Friction cones contain the normals: form closure implies force closure.
-            (Some(true), None)
-        }
+        // Friction cones contain the normals: form closure implies force closure.
+        Some(_) if form_closure => (Some(true), None),
         Some(m) => {
-            let fws = WrenchSet::new(part, fingers, Some(m));
-            match positive_span(&fws) {
-                Ok(()) => (Some(true), None),
-                Err(s) => (Some(false), cert(&s, &fws)),
-            }
+            let (ok, c) = decide(&WrenchSet::new(part, fingers, Some(m)));
+            (Some(ok), c)
         }
     };
     let (second_order, second_order_method) = if !opts.second_order {

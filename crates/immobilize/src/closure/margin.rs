@@ -22,7 +22,8 @@
 //! construction, computed in floating point; the form-closure decision it qualifies is
 //! exact.
 
-use crate::kernel::{det2, det3, Sign};
+use super::positive_span::spans_four;
+use crate::kernel::{det2, det3};
 use crate::part::{Finger, Polygon};
 use crate::wrench::WrenchSet;
 
@@ -52,7 +53,7 @@ pub fn margin(part: &Polygon, fingers: &[Finger], ws: &WrenchSet) -> f64 {
             for c in b + 1..m {
                 for d in c + 1..m {
                     let q = [a, b, c, d];
-                    if !spans(ws, q) {
+                    if !spans_four(ws, q) {
                         continue;
                     }
                     let r = quad_radius(&w, &slide, q);
@@ -62,28 +63,6 @@ pub fn margin(part: &Polygon, fingers: &[Finger], ws: &WrenchSet) -> f64 {
         }
     }
     best.min(cap)
-}
-
-/// Exactly: do these four generators positively span R^3?
-fn spans(ws: &WrenchSet, q: [usize; 4]) -> bool {
-    // Cramer: sum_l (-1)^l D_l w_l = 0 with D_l the minor without w_l.
-    let mut expected: Option<Sign> = None;
-    for l in 0..4 {
-        let rest: Vec<usize> = (0..4).filter(|&x| x != l).map(|x| q[x]).collect();
-        let mut s = ws.orient(rest[0], rest[1], rest[2]);
-        if l % 2 == 1 {
-            s = s.flip();
-        }
-        if s.is_zero() {
-            return false;
-        }
-        match expected {
-            None => expected = Some(s),
-            Some(e) if e != s => return false,
-            _ => {}
-        }
-    }
-    true
 }
 
 fn quad_radius(w: &[[f64; 3]], slide: &[f64], q: [usize; 4]) -> f64 {

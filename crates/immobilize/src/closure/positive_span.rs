@@ -46,6 +46,42 @@ impl Separator {
     }
 }
 
+/// Do four given generators positively span R^3? By Cramer's rule
+/// `sum_l (-1)^l D_l w_l = 0` with `D_l` the determinant of the other three, so they do
+/// exactly when the four coefficients are nonzero and of one sign (the origin strictly
+/// inside their tetrahedron, thesis Theorem 2.1). Four predicates.
+pub fn spans_four(ws: &WrenchSet, q: [usize; 4]) -> bool {
+    let mut expected: Option<Sign> = None;
+    for l in 0..4 {
+        let mut rest = [0usize; 3];
+        let mut r = 0;
+        for (x, &g) in q.iter().enumerate() {
+            if x != l {
+                rest[r] = g;
+                r += 1;
+            }
+        }
+        let mut s = ws.orient(rest[0], rest[1], rest[2]);
+        if l % 2 == 1 {
+            s = s.flip();
+        }
+        if s.is_zero() || expected.is_some_and(|e| e != s) {
+            return false;
+        }
+        expected = Some(s);
+    }
+    true
+}
+
+/// The decision alone (no certificate): the four-wrench fast path, else [`positive_span`].
+pub fn spans(ws: &WrenchSet) -> bool {
+    match ws.len() {
+        0..=3 => false,
+        4 => spans_four(ws, [0, 1, 2, 3]),
+        _ => positive_span(ws).is_ok(),
+    }
+}
+
 /// `Ok(())` when the generators positively span R^3, else a separating wrench.
 pub fn positive_span(ws: &WrenchSet) -> Result<(), Separator> {
     let m = ws.len();

@@ -87,10 +87,12 @@ impl Approx {
         }
         let (p, err) = two_product(a, b);
         let mut e = a.abs() * o.e + b.abs() * self.e + self.e * o.e + err.abs();
-        if p != 0.0 && p.abs() < TINY || (p == 0.0 && a != 0.0 && b != 0.0) {
-            e += UNDERFLOW_ERR;
+        let inexact = self.e != 0.0 || o.e != 0.0 || err != 0.0;
+        if inexact || p != 0.0 && p.abs() < TINY || (p == 0.0 && a != 0.0 && b != 0.0) {
+            // The bound's own products may underflow; keep it above anything they lose.
+            e = e * INFLATE + UNDERFLOW_ERR;
         }
-        Approx { v: p, e: if e == 0.0 { 0.0 } else { e * INFLATE } }
+        Approx { v: p, e }
     }
 
     /// The sign when it is certain, `None` when the exact kernel must decide.

@@ -21,12 +21,14 @@ mod dyadic;
 mod param;
 mod ring;
 mod sign;
+mod static_filter;
 
 pub use approx::Approx;
 pub use dyadic::Dyadic;
 pub use param::ExactParam;
 pub use ring::{cross3, det2, det3, dot3, Ring};
 pub use sign::Sign;
+pub use static_filter::{cross_nonzero_static, det3_static, orient3};
 
 /// Sign of a polynomial given generically: filtered first, exact on demand.
 pub fn filtered_sign<F>(f: F) -> Sign

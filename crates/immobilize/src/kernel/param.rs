@@ -1,21 +1,25 @@
 //! Exact scalar parameters: finger positions `t` and friction coefficients `mu`.
 //!
 //! A parameter is a rational `num/den` with `den > 0`. A double is the common case
-//! (`den` a power of two); a fraction such as `1/3` lets a user place fingers exactly at
-//! non-dyadic points (the feet of concurrent normals, say). Predicates use the pair as a
-//! positive rescaling, so no division happens in the exact kernel.
+//! (held as is: building big integers for every finger of a million-grasp batch would
+//! cost more than deciding the grasps); a fraction such as `1/3` lets a user place fingers
+//! exactly at non-dyadic points (the feet of concurrent normals, say). Predicates use the
+//! pair as a positive rescaling, so no division happens in the exact kernel.
 
 use num_bigint::BigInt;
 use num_traits::{Signed, ToPrimitive, Zero};
 
-use super::{Approx, Dyadic};
+use super::{Approx, Dyadic, Sign};
+
+#[derive(Clone, Debug, PartialEq)]
+enum Repr {
+    Double(f64),
+    Ratio { num: Dyadic, den: Dyadic, approx: Approx },
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExactParam {
-    approx: Approx,
-    num: Dyadic,
-    den: Dyadic,
-    value: f64,
+    repr: Repr,
 }
 
 /// A parameter that could not be built.
@@ -30,7 +34,7 @@ impl ExactParam {
         if !x.is_finite() {
             return Err(ParamError::NonFinite);
         }
-        Ok(ExactParam { approx: Approx::exact(x), num: Dyadic::from_f64(x), den: Dyadic::one(), value: x })
+        Ok(ExactParam { repr: Repr::Double(x) })
     }
 
     /// The rational `num/den`; the sign is carried by the numerator.
@@ -39,41 +43,77 @@ impl ExactParam {
             return Err(ParamError::ZeroDenominator);
         }
         let (num, den) = if den.is_negative() { (-num, -den) } else { (num, den) };
-        let nf = num.to_f64().unwrap_or(f64::NAN);
-        let df = den.to_f64().unwrap_or(f64::NAN);
-        let value = nf / df;
+        let value = num.to_f64().unwrap_or(f64::NAN) / den.to_f64().unwrap_or(f64::NAN);
         if !value.is_finite() {
             return Err(ParamError::NonFinite);
         }
-        let exact_double = den.bits() <= 1024
-            && (&den & (&den - 1u32)).is_zero()
-            && num.magnitude().bits() <= 53;
-        // Converting each big integer and dividing rounds three times at most.
-        let e = if exact_double { 0.0 } else { value.abs() * 1.0e-15 + f64::MIN_POSITIVE };
+        let dyadic_den = (&den & (&den - 1u32)).is_zero();
+        if dyadic_den && num.magnitude().bits() <= 53 && den.bits() <= 1000 {
+            // Exactly a double: keep the fast representation.
+            return Ok(ExactParam { repr: Repr::Double(value) });
+        }
+        // Two conversions and a division round three times: 1e-15 relative covers it.
+        let e = value.abs() * 1.0e-15 + f64::MIN_POSITIVE;
         Ok(ExactParam {
-            approx: Approx::with_error(value, e),
-            num: Dyadic::from_bigint(num),
-            den: Dyadic::from_bigint(den),
-            value,
+            repr: Repr::Ratio {
+                num: Dyadic::from_bigint(num),
+                den: Dyadic::from_bigint(den),
+                approx: Approx::with_error(value, e),
+            },
         })
     }
 
     pub fn approx(&self) -> Approx {
-        self.approx
-    }
-    pub fn num(&self) -> &Dyadic {
-        &self.num
-    }
-    pub fn den(&self) -> &Dyadic {
-        &self.den
-    }
-    /// The nearest double (for reporting and constructions).
-    pub fn value(&self) -> f64 {
-        self.value
+        match &self.repr {
+            Repr::Double(x) => Approx::exact(*x),
+            Repr::Ratio { approx, .. } => *approx,
+        }
     }
 
-    /// Exact comparison with an integer bound: sign of `self - k`.
+    /// `(num, den)` with `den > 0`, exactly.
+    pub fn exact_pair(&self) -> (Dyadic, Dyadic) {
+        match &self.repr {
+            Repr::Double(x) => (Dyadic::from_f64(*x), Dyadic::one()),
+            Repr::Ratio { num, den, .. } => (num.clone(), den.clone()),
+        }
+    }
+
+    /// The nearest double (for reporting and constructions).
+    pub fn value(&self) -> f64 {
+        match &self.repr {
+            Repr::Double(x) => *x,
+            Repr::Ratio { approx, .. } => approx.v,
+        }
+    }
+
+    /// Sign of the parameter.
+    pub fn sign(&self) -> Sign {
+        match &self.repr {
+            Repr::Double(x) => Sign::of_f64(*x),
+            Repr::Ratio { num, .. } => num.sign(),
+        }
+    }
+
+    /// Exact comparison with an integer.
     pub fn cmp_int(&self, k: i64) -> std::cmp::Ordering {
-        self.num.cmp_exact(&self.den.mul(&Dyadic::from_f64(k as f64)))
+        match &self.repr {
+            Repr::Double(x) => x.partial_cmp(&(k as f64)).expect("finite"),
+            Repr::Ratio { num, den, .. } => num.cmp_exact(&den.mul(&Dyadic::from_f64(k as f64))),
+        }
+    }
+
+    /// The exact value as `"p/q"` (or `"p"`).
+    pub fn to_fraction_string(&self) -> String {
+        match &self.repr {
+            Repr::Double(x) => Dyadic::from_f64(*x).to_fraction_string(),
+            Repr::Ratio { num, den, .. } => {
+                let (nm, ne) = num.parts();
+                let (dm, de) = den.parts();
+                // Both exponents are >= 0 (integers); fold them into the integers.
+                let n = nm.clone() << (ne as usize);
+                let d = dm.clone() << (de as usize);
+                format!("{n}/{d}")
+            }
+        }
     }
 }

@@ -59,7 +59,7 @@ impl Ring for Dyadic {
         Dyadic::neg(self)
     }
     fn from_param(p: &ExactParam) -> (Self, Self) {
-        (p.num().clone(), p.den().clone())
+        p.exact_pair()
     }
     fn certain_sign(&self) -> Option<Sign> {
         Some(self.sign())

@@ -1,6 +1,6 @@
 use std::cell::OnceCell;
 
-use crate::kernel::{cross3, det3, Approx, Dyadic, ExactParam, Ring, Sign};
+use crate::kernel::{cross3, cross_nonzero_static, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};
 use crate::part::{Finger, Polygon};
 
 /// Where a generator's point of application lies.
@@ -134,9 +134,14 @@ impl WrenchSet {
         self.exact.get_or_init(|| self.gens.iter().map(|g| g.source.eval::<Dyadic>()).collect())
     }
 
-    /// Exact sign of `det(w_i, w_j, w_k)`.
+    /// Exact sign of `det(w_i, w_j, w_k)`: a static error bound first, then the
+    /// operation-by-operation filter (which also decides exact zeros of exactly
+    /// computable data), then the exact kernel.
     pub fn orient(&self, i: usize, j: usize, k: usize) -> Sign {
         let g = &self.gens;
+        if let Some(s) = det3_static(&g[i].approx, &g[j].approx, &g[k].approx) {
+            return s;
+        }
         if let Some(s) = det3(&g[i].approx, &g[j].approx, &g[k].approx).sign() {
             return s;
         }
@@ -146,6 +151,9 @@ impl WrenchSet {
 
     /// Exactly: is `w_i x w_j == 0` (parallel or antiparallel)?
     pub fn parallel(&self, i: usize, j: usize) -> bool {
+        if cross_nonzero_static(&self.gens[i].approx, &self.gens[j].approx) {
+            return false;
+        }
         let c = cross3(&self.gens[i].approx, &self.gens[j].approx);
         let mut unknown = false;
         for x in &c {
@@ -167,3 +175,4 @@ impl WrenchSet {
         crate::kernel::dot3(&self.exact()[i], c).sign()
     }
 }
+
