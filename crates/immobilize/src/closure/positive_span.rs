@@ -11,7 +11,7 @@
 //! generators, each decided exactly (filter, then exact fallback), stopping at the first
 //! separating pair. The failing pair is kept as an exact certificate.
 
-use crate::kernel::{cross3, Dyadic, Sign};
+use crate::kernel::{cross3, primitive_direction, Dyadic, Sign};
 use crate::wrench::WrenchSet;
 
 /// A wrench c with `c . g >= 0` for every generator g: the fingers cannot resist the
@@ -25,8 +25,13 @@ pub enum Separator {
 }
 
 impl Separator {
-    /// The exact certificate vector, in the coordinates of the (rescaled) generators.
+    /// The exact certificate vector (coprime integer coordinates), in wrench
+    /// coordinates `(f_x, f_y, tau)` with torque about the coordinate origin.
     pub fn vector(&self, ws: &WrenchSet) -> [Dyadic; 3] {
+        primitive_direction(&self.raw_vector(ws))
+    }
+
+    fn raw_vector(&self, ws: &WrenchSet) -> [Dyadic; 3] {
         let e = ws.exact();
         match *self {
             Separator::Pair { i, j, sign } => {

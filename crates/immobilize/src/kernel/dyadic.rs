@@ -152,6 +152,20 @@ impl Dyadic {
     }
 }
 
+/// The same direction as v with coprime integer coordinates (a positive rescaling).
+pub fn primitive_direction(v: &[Dyadic; 3]) -> [Dyadic; 3] {
+    use num_integer::Integer;
+    let nonzero: Vec<&Dyadic> = v.iter().filter(|x| !x.mant.is_zero()).collect();
+    let Some(min_exp) = nonzero.iter().map(|x| x.exp).min() else { return v.clone() };
+    let ints: Vec<BigInt> = v
+        .iter()
+        .map(|x| if x.mant.is_zero() { BigInt::zero() } else { &x.mant << ((x.exp - min_exp) as usize) })
+        .collect();
+    let g = ints.iter().fold(BigInt::zero(), |g, x| g.gcd(x));
+    let out: Vec<Dyadic> = ints.into_iter().map(|x| Dyadic::from_bigint(x / &g)).collect();
+    [out[0].clone(), out[1].clone(), out[2].clone()]
+}
+
 fn ldexp(mut x: f64, mut e: i64) -> f64 {
     // Step in ranges that powi represents exactly, so no spurious overflow or underflow.
     while e > 1000 {

@@ -24,7 +24,7 @@ mod sign;
 mod static_filter;
 
 pub use approx::Approx;
-pub use dyadic::Dyadic;
+pub use dyadic::{primitive_direction, Dyadic};
 pub use param::ExactParam;
 pub use ring::{cross3, det2, det3, dot3, Ring};
 pub use sign::Sign;

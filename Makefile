@@ -1,0 +1,48 @@
+# Every target sets up what it needs: `make demo` and `make test` work on a fresh clone
+# with only python3 and cargo installed.
+
+PYTHON3 ?= python3
+VENV    := .venv
+PY      := $(VENV)/bin/python
+STAMP   := $(VENV)/.requirements-dev.installed
+DEMO_PART    := examples/bracket.json
+DEMO_GRASP   := --finger v2 --finger e5:0.5 --finger e8:0.5 --mu 0.3
+DEMO_PICTURE := build/demo/bracket.svg
+
+.PHONY: venv build demo test bench clean distclean
+
+venv: $(STAMP)
+
+# Re-run pip only when the pins change; the stamp records that they are installed.
+$(STAMP): requirements-dev.txt
+	test -x $(PY) || $(PYTHON3) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements-dev.txt
+	touch $@
+
+# Release profile everywhere (here and in `test`) so the core is compiled once.
+build: venv
+	VIRTUAL_ENV=$(CURDIR)/$(VENV) $(VENV)/bin/maturin develop --release -q
+
+demo: build
+	$(VENV)/bin/immobilize info $(DEMO_PART)
+	$(VENV)/bin/immobilize check $(DEMO_PART) $(DEMO_GRASP)
+	$(VENV)/bin/immobilize check $(DEMO_PART) $(DEMO_GRASP) --json
+	mkdir -p $(dir $(DEMO_PICTURE))
+	$(VENV)/bin/immobilize plot $(DEMO_PART) $(DEMO_GRASP) -o $(DEMO_PICTURE)
+	@echo "picture of the grasp: $(CURDIR)/$(DEMO_PICTURE)"
+
+test: build
+	cargo test --release --workspace
+	$(PY) -m pytest -q
+
+bench: build
+	@if [ -x benchmarks/run.sh ]; then benchmarks/run.sh; \
+	else echo "no benchmarks yet (benchmarks/run.sh does not exist)"; fi
+
+clean:
+	rm -rf build target .pytest_cache .hypothesis
+	rm -f python/immobilize/_core*.so
+	find python tests -name __pycache__ -type d -prune -exec rm -rf {} + 2>/dev/null || true
+
+distclean: clean
+	rm -rf $(VENV)

@@ -1,0 +1,5 @@
+#!/usr/bin/env bash
+# Runs every benchmark and records its numbers under benchmarks/results/.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+.venv/bin/python benchmarks/batch_check.py "$@"

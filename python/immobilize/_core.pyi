@@ -1,0 +1,59 @@
+"""Type stubs for the compiled core (see docs/binding-contract.md).
+
+Users import :mod:`immobilize`; this module is its engine.
+"""
+
+from typing import Any, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+MAX_FINGERS: int
+
+class InvalidPartError(ValueError):
+    kind: str
+    vertices: tuple[int, ...]
+    edges: tuple[int, ...]
+
+class InvalidGraspError(ValueError):
+    kind: str
+    finger: int | None
+    grasp: int | None
+
+FingerTuple = tuple[str, int, int, int] | tuple[str, int]
+
+class Polygon:
+    def __init__(self, vertices: npt.NDArray[np.float64]) -> None: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def orientation(self) -> str: ...
+    @property
+    def is_rectilinear(self) -> bool: ...
+    @property
+    def bbox(self) -> tuple[float, float, float, float]: ...
+    def concave_vertices(self) -> npt.NDArray[np.int64]: ...
+    def straight_vertices(self) -> npt.NDArray[np.int64]: ...
+    def edge_lengths(self) -> npt.NDArray[np.float64]: ...
+    def check(
+        self,
+        fingers: Sequence[FingerTuple],
+        mu: tuple[int, int] | None = None,
+        second_order: bool = True,
+        margin: bool = True,
+    ) -> dict[str, Any]: ...
+    def check_batch(
+        self,
+        features: npt.NDArray[np.int64],
+        t: npt.NDArray[np.float64],
+        is_vertex: npt.NDArray[np.bool_] | None = None,
+        mu: float | None = None,
+        second_order: bool = False,
+        margin: bool = False,
+    ) -> dict[str, npt.NDArray[Any]]: ...
+    def finger_wrenches(
+        self, fingers: Sequence[FingerTuple], mu: tuple[int, int] | None = None
+    ) -> list[list[str]]: ...

@@ -1,0 +1,198 @@
+"""The ``immobilize`` command-line tool.
+
+Commands mirror the Python API: ``info`` (``Polygon.info``), ``check``
+(``Polygon.check``) and ``plot`` (``immobilize.plot.render_svg``).
+
+Error policy (FORMATS.md): every bad input, including a usage mistake, exits with status
+2 after printing exactly one line on standard error, ``immobilize: error: <where>:
+<problem>``; never a traceback. Click therefore runs with ``standalone_mode=False`` so
+that its own errors come back here to be printed our way. A bug (an exception that is
+not bad input) prints one line too and exits 1; set ``IMMOBILIZE_DEBUG=1`` for the
+traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from immobilize import __version__
+from immobilize.closure import as_mu, parse_finger
+from immobilize.errors import ImmobilizeError
+from immobilize.parts import Polygon
+
+__all__ = ["cli", "main"]
+
+EXIT_BAD_INPUT = 2
+EXIT_BUG = 1
+EXIT_INTERRUPTED = 130
+
+_PART = click.argument("part", metavar="PART")
+_FINGERS = click.option(
+    "--finger", "-f", "fingers", multiple=True, metavar="F",
+    help="A finger: e<i>:<t> on edge i (0 < t < 1, decimal or p/q) or v<i> at concave "
+         "vertex i. Repeat for each finger.")
+_MU = click.option("--mu", metavar="MU", default=None,
+                   help="Coulomb friction coefficient (>= 0); adds the force-closure test.")
+
+
+class _OutputError(ImmobilizeError):
+    """A file we were asked to write cannot be written."""
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, "--version", "-V", prog_name="immobilize",
+                      message="%(prog)s %(version)s")
+def cli() -> None:
+    """Decide immobilizing grasps of polygon parts with point fingers."""
+
+
+@cli.command()
+@_PART
+@click.option("--json", "as_json", is_flag=True, help="Print JSON instead of text.")
+def info(part: str, as_json: bool) -> None:
+    """Describe a part: edges, concave vertices, orientation, bounding box."""
+    polygon = Polygon.from_file(part)
+    data = polygon.info()
+    if as_json:
+        click.echo(json.dumps(data, indent=2))
+        return
+    units = f" {data['units']}" if data["units"] else ""
+    xmin, ymin, xmax, ymax = data["bbox"]
+    orientation = {"ccw": "counter-clockwise", "cw": "clockwise"}[data["orientation"]]
+    concave = ", ".join(data["concave_vertices"]) or "none"
+    click.echo(f"{part}: polygon, {data['n_vertices']} vertices, {orientation}, "
+               f"{'rectilinear' if data['rectilinear'] else 'not rectilinear'}")
+    click.echo(f"bounding box: ({_num(xmin)}, {_num(ymin)}) to ({_num(xmax)}, {_num(ymax)})"
+               f"{units}")
+    click.echo(f"concave vertices: {concave}")
+    click.echo("edges:")
+    for edge in data["edges"]:
+        i = edge["index"]
+        j = (i + 1) % data["n_vertices"]
+        click.echo(f"  e{i:<3} v{i} {_point(edge['from'])} -> v{j} {_point(edge['to'])}"
+                   f"  length {_num(edge['length'])}{units}")
+
+
+@cli.command()
+@_PART
+@_FINGERS
+@_MU
+@click.option("--json", "as_json", is_flag=True, help="Print the FORMATS.md JSON object.")
+def check(part: str, fingers: tuple[str, ...], mu: str | None, as_json: bool) -> None:
+    """Decide form closure, force closure (with --mu) and second-order immobility."""
+    parsed = [parse_finger(f) for f in fingers]
+    mu_value = as_mu(mu)
+    polygon = Polygon.from_file(part)
+    if not parsed:
+        raise click.UsageError("no fingers given; add --finger e<i>:<t> or --finger v<i>")
+    result = polygon.check(parsed, mu=mu_value)
+    if as_json:
+        click.echo(json.dumps(result.to_dict()))
+        return
+    units = f" {polygon.units}" if polygon.units else ""
+    click.echo(f"part: {part} ({polygon.n} vertices)")
+    click.echo(f"fingers: {' '.join(str(f) for f in parsed) or '(none)'}")
+    margin = f"  (margin {result.margin:.6g}{units})" if result.form_closure else ""
+    click.echo(f"form closure:  {_yes(result.form_closure)}{margin}")
+    if result.force_closure is not None:
+        click.echo(f"force closure: {_yes(result.force_closure)}  (mu = {mu.strip()})")
+    click.echo(f"second order:  {_yes(result.second_order)}  "
+               f"({result.second_order_method})")
+    for name, cert in (("form", result.form_certificate), ("force", result.force_certificate)):
+        if cert:
+            wrench = ", ".join(f"{c:.6g}" for c in cert["wrench"])
+            click.echo(f"not in {name} closure: the fingers cannot resist the wrench "
+                       f"(fx, fy, tau) = ({wrench})")
+
+
+@cli.command()
+@_PART
+@_FINGERS
+@_MU
+@click.option("--output", "-o", "output", required=True, metavar="OUT.svg",
+              help="Picture to write (SVG).")
+def plot(part: str, fingers: tuple[str, ...], mu: str | None, output: str) -> None:
+    """Draw a part with its fingers, their lines of force and friction cones."""
+    from immobilize.plot import render_svg
+
+    suffix = Path(output).suffix.lower()
+    if suffix != ".svg":
+        raise _OutputError(f"{output}: cannot write {suffix or 'suffix-less'} pictures; "
+                           "only .svg is supported for now")
+    parsed = [parse_finger(f) for f in fingers]
+    mu_value = as_mu(mu)
+    polygon = Polygon.from_file(part)
+    svg = render_svg(polygon, parsed, mu=mu_value, title=part)
+    try:
+        Path(output).write_text(svg, encoding="utf-8")
+    except OSError as exc:
+        raise _OutputError(f"{output}: cannot write file: {exc.strerror or exc}") from None
+    click.echo(f"wrote {output}")
+
+
+def _yes(flag: bool) -> str:
+    return "yes" if flag else "no"
+
+
+def _num(x: float) -> str:
+    return f"{x:.10g}"
+
+
+def _point(p) -> str:
+    return f"({_num(p[0])}, {_num(p[1])})"
+
+
+def _usage_where(exc: click.UsageError) -> str:
+    # "immobilize check" -> "check: ", so the line says which command was misused.
+    ctx = exc.ctx
+    words = ctx.command_path.split()[1:] if ctx is not None else []
+    return f"{' '.join(words)}: " if words else ""
+
+
+def _fail(message: str, status: int) -> int:
+    # One line, whatever the message contains: scripts read stderr line by line.
+    click.echo(f"immobilize: {' '.join(message.split())}", err=True)
+    return status
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return (and, as a script, exit with) the status.
+
+    Examples
+    --------
+    >>> main(["--version"])  # doctest: +SKIP
+    immobilize 0.1.0
+    0
+    """
+    args = sys.argv[1:] if argv is None else argv
+    try:
+        status = cli.main(args, prog_name="immobilize", standalone_mode=False)
+    except ImmobilizeError as exc:
+        return _fail(f"error: {exc}", EXIT_BAD_INPUT)
+    except click.exceptions.NoArgsIsHelpError:
+        return _fail("error: missing command; try 'immobilize --help'", EXIT_BAD_INPUT)
+    except click.UsageError as exc:
+        return _fail(f"error: {_usage_where(exc)}{exc.format_message()}", EXIT_BAD_INPUT)
+    except click.ClickException as exc:
+        return _fail(f"error: {exc.format_message()}", EXIT_BAD_INPUT)
+    except click.Abort:
+        return _fail("interrupted", EXIT_INTERRUPTED)
+    except BrokenPipeError:
+        # The reader went away (| head); that is not an error of ours.
+        sys.stderr.close()
+        return 0
+    except Exception as exc:  # noqa: BLE001 - the promise is: never a traceback
+        if os.environ.get("IMMOBILIZE_DEBUG"):
+            raise
+        return _fail(f"internal error: {type(exc).__name__}: {exc} "
+                     "(set IMMOBILIZE_DEBUG=1 for the traceback)", EXIT_BUG)
+    return status if isinstance(status, int) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,122 @@
+"""Happy paths of the command line: info, check, plot, --version."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+import immobilize
+from immobilize import Polygon
+
+ROOT = Path(__file__).resolve().parents[1]
+BRACKET = str(ROOT / "examples" / "bracket.json")
+DEMO_GRASP = ["v2", "e5:0.5", "e8:0.5"]  # the grasp `make demo` shows
+FORMATS_KEYS = {"form_closure", "second_order", "margin"}
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    proc = subprocess.run([sys.executable, "-m", "immobilize.cli", *args],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    return proc
+
+
+def finger_args(fingers):
+    return [arg for f in fingers for arg in ("--finger", f)]
+
+
+def test_version():
+    assert run_cli("--version").stdout.strip() == f"immobilize {immobilize.__version__}"
+
+
+def test_info_text():
+    out = run_cli("info", BRACKET).stdout
+    assert "10 vertices" in out and "counter-clockwise" in out
+    assert "concave vertices: v2, v6, v7" in out
+    assert all(f"e{i} " in out for i in range(10))
+
+
+def test_info_json_matches_api():
+    data = json.loads(run_cli("info", BRACKET, "--json").stdout)
+    assert data == json.loads(json.dumps(Polygon.from_file(BRACKET).info()))
+    assert data["n_vertices"] == data["n_edges"] == 10
+    assert data["orientation"] == "ccw" and data["rectilinear"] is False
+    assert data["bbox"] == [0, 0, 64, 48]
+    assert data["concave_vertices"] == ["v2", "v6", "v7"]
+    assert data["units"] == "mm"
+    assert data["edges"][0] == {"index": 0, "feature": "e0", "from": [0, 0], "to": [26, 0],
+                                "length": 26}
+
+
+def test_demo_grasp_is_form_closure():
+    data = json.loads(run_cli("check", BRACKET, *finger_args(DEMO_GRASP), "--json").stdout)
+    assert data["form_closure"] is True and data["second_order"] is True
+    assert data["margin"] > 0
+
+
+def test_check_json_without_mu_has_no_force_closure():
+    data = json.loads(run_cli("check", BRACKET, *finger_args(DEMO_GRASP), "--json").stdout)
+    assert FORMATS_KEYS <= set(data)
+    assert "force_closure" not in data and "force_certificate" not in data
+    assert list(data)[:3] == ["form_closure", "second_order", "margin"]
+
+
+def test_check_json_with_mu_has_force_closure():
+    proc = run_cli("check", BRACKET, *finger_args(DEMO_GRASP), "--mu", "0.3", "--json")
+    data = json.loads(proc.stdout)
+    assert FORMATS_KEYS | {"force_closure"} <= set(data)
+    assert list(data)[:4] == ["form_closure", "force_closure", "second_order", "margin"]
+    assert isinstance(data["force_closure"], bool)
+    assert proc.stdout.count("\n") == 1  # one JSON object on one line
+
+
+def test_check_json_negative_verdict_has_null_margin_and_certificate():
+    data = json.loads(run_cli("check", BRACKET, "--finger", "e0:0.5", "--json").stdout)
+    assert data["form_closure"] is False and data["margin"] is None
+    cert = data["form_certificate"]
+    assert len(cert["wrench"]) == 3 and len(cert["exact"]) == 3
+
+
+@pytest.mark.parametrize("fingers, mu", [
+    (DEMO_GRASP, None),
+    (DEMO_GRASP, "0.3"),
+    (["e0:1/3", "e4:0.5", "e7:0.25", "e9:2/3"], None),
+    (["e0:0.5", "e5:0.5"], "0.5"),
+    (["v6", "v7", "e9:0.5"], "1/10"),
+])
+def test_check_json_agrees_with_api(fingers, mu):
+    data = json.loads(run_cli("check", BRACKET, *finger_args(fingers),
+                              *(["--mu", mu] if mu else []), "--json").stdout)
+    expected = Polygon.from_file(BRACKET).check(fingers, mu=mu).to_dict()
+    assert data == json.loads(json.dumps(expected))
+
+
+def test_check_text():
+    out = run_cli("check", BRACKET, *finger_args(DEMO_GRASP), "--mu", "0.3").stdout
+    assert "form closure:  yes" in out and "force closure:" in out and "second order:" in out
+
+
+def test_check_text_negative_verdict_shows_certificate():
+    out = run_cli("check", BRACKET, "--finger", "e0:0.5").stdout
+    assert "form closure:  no" in out and "cannot resist" in out
+
+
+def test_plot_writes_svg(tmp_path):
+    out = tmp_path / "bracket.svg"
+    proc = run_cli("plot", BRACKET, *finger_args(DEMO_GRASP), "--mu", "0.3", "-o", str(out))
+    assert str(out) in proc.stdout
+    root = ET.parse(out).getroot()
+    circles = [e for e in root.iter() if e.tag.endswith("circle")]
+    assert len(circles) == len(DEMO_GRASP)
+
+
+def test_plot_without_fingers(tmp_path):
+    out = tmp_path / "part.svg"
+    run_cli("plot", BRACKET, "-o", str(out))
+    ET.parse(out)
