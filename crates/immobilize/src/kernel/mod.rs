@@ -60,15 +60,22 @@ pub enum KernelValue {
     Exact(Dyadic),
 }
 
-/// Exact sign of `a.x*b.y - a.y*b.x` style expressions on raw doubles: orientation of
-/// three points, decided exactly by Shewchuk's adaptive predicate.
+/// Orientation of three points: the exact sign of `(b - a) x (c - a)`.
+///
+/// Shewchuk's adaptive predicate (the `robust` crate) assumes that no intermediate
+/// product underflows or overflows, which parts at 2^-540 or 2^600 scale break; the
+/// error-tracking filter guards both, so we run it first and the exact kernel after.
 pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
-    let v = robust::orient2d(
-        robust::Coord { x: a[0], y: a[1] },
-        robust::Coord { x: b[0], y: b[1] },
-        robust::Coord { x: c[0], y: c[1] },
-    );
-    Sign::of_f64(v)
+    fn eval<R: Ring>(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> R {
+        let ux = R::from_f64(b[0]).sub(&R::from_f64(a[0]));
+        let uy = R::from_f64(b[1]).sub(&R::from_f64(a[1]));
+        let vx = R::from_f64(c[0]).sub(&R::from_f64(a[0]));
+        let vy = R::from_f64(c[1]).sub(&R::from_f64(a[1]));
+        det2(&ux, &uy, &vx, &vy)
+    }
+    eval::<Approx>(a, b, c)
+        .sign()
+        .unwrap_or_else(|| eval::<Dyadic>(a, b, c).sign())
 }
 
 /// Exact sign of the dot product `(b - a) . (c - b)` of two coordinate differences.

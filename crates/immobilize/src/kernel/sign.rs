@@ -7,7 +7,7 @@ pub enum Sign {
 }
 
 impl Sign {
-    /// Sign of a double that is known to carry the correct sign (e.g. from `robust`).
+    /// Sign of a double that is known to carry the correct sign.
     pub fn of_f64(v: f64) -> Sign {
         if v > 0.0 {
             Sign::Positive

@@ -230,7 +230,13 @@ fn approx_meeting_point(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> [
         return c;
     }
     let t = ((c[0] - a[0]) * s[1] - (c[1] - a[1]) * s[0]) / den;
-    [a[0] + t * r[0], a[1] + t * r[1]]
+    let p = [a[0] + t * r[0], a[1] + t * r[1]];
+    // Extreme magnitudes can overflow this rounded construction: name a vertex instead.
+    if p[0].is_finite() && p[1].is_finite() {
+        p
+    } else {
+        a
+    }
 }
 
 /// Exact simplicity test: non-adjacent edges share no point, adjacent edges share only

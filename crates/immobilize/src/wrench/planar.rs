@@ -66,6 +66,31 @@ impl GeneratorSource {
     }
 }
 
+impl GeneratorSource {
+    /// The same generator with torque about `origin` instead of the coordinate origin
+    /// (a shear of wrench space with determinant 1: every sign and ratio of
+    /// determinants is kept, and constructions far from the origin stay accurate).
+    pub fn about(&self, origin: [f64; 2]) -> GeneratorSource {
+        let sh = |p: [f64; 2]| [p[0] - origin[0], p[1] - origin[1]];
+        let mut g = self.clone();
+        g.a = sh(self.a);
+        g.b = sh(self.b);
+        if let PointOfApplication::At(p) = self.point {
+            g.point = PointOfApplication::At(sh(p));
+        }
+        g
+    }
+
+    /// The positive factor `eval::<Dyadic>` multiplies this generator by (the
+    /// denominator of its finger parameter), as a double.
+    pub fn exact_scale(&self) -> f64 {
+        match &self.point {
+            PointOfApplication::OnEdge(t) => t.exact_pair().1.to_f64(),
+            PointOfApplication::At(_) => 1.0,
+        }
+    }
+}
+
 /// One generator with its filtered value.
 #[derive(Clone, Debug)]
 pub struct Generator {
