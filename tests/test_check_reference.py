@@ -43,6 +43,9 @@ _core = pytest.importorskip("immobilize._core")
 
 MUS = [Fraction(1, 10), Fraction(1, 4), Fraction(1, 2), Fraction(1)]
 BATCH_MUS = [Fraction(1, 4), Fraction(1, 2), Fraction(1)]  # exact as doubles
+# Random finger sets per polygon: enough that the population gets >= 10,000 in all
+# (plus the constructed concurrent sets), whether or not the archive parts are present.
+MIN_SETS_TOTAL = 10_200
 SETS_PER_POLYGON = 92
 SEED = 0x5EED
 
@@ -144,7 +147,7 @@ def _verify_certificate(cert, G):
 
 
 def _finger_sets(index, EP, rng):
-    sets = [random_fingers(rng, EP) for _ in range(SETS_PER_POLYGON)]
+    sets = [random_fingers(rng, EP) for _ in range(_SETS_PER_POLYGON or SETS_PER_POLYGON)]
     # exactly concurrent lines of force: feet of perpendiculars from one point,
     # sometimes with extra random fingers (origin on a facet of the hull)
     xs = [v[0] for v in EP.v]
@@ -266,12 +269,14 @@ def _run_polygon(job):
 
 
 _RESULTS = None
+_SETS_PER_POLYGON = None
 
 
 def _results():
-    global _RESULTS
+    global _RESULTS, _SETS_PER_POLYGON
     if _RESULTS is None:
         pop = population()
+        _SETS_PER_POLYGON = max(SETS_PER_POLYGON, -(-MIN_SETS_TOTAL // len(pop)))
         jobs = [(i, name, P) for i, (name, P) in enumerate(pop)]
         # large polygons first so the two workers finish together
         jobs.sort(key=lambda j: -len(j[2]))
