@@ -3,18 +3,39 @@
 
 mod errors;
 
+use std::sync::OnceLock;
+
 use num_bigint::BigInt;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use immobilize::closure::{check_batch, check_grasp, BatchOptions, CheckOptions};
+use immobilize::closure::{check_batch, check_grasp, BatchOptions, BatchResult, CheckOptions};
+
+/// Grasps per GIL-free stretch of a batch check.
+const BATCH_CHUNK: usize = 1 << 16;
 use immobilize::kernel::{Dyadic, ExactParam};
 use immobilize::part::{Finger, FingerError, Orientation, Polygon as EnginePolygon};
 use immobilize::wrench::WrenchSet;
 
 use errors::{grasp_error, part_error, InvalidGraspError, InvalidPartError};
+
+/// The process that first used rayon's global pool. A child forked after that (Python's
+/// `multiprocessing` with the fork start method) inherits the pool's bookkeeping but
+/// not its threads, and would wait on it forever; it gets a pool of its own instead.
+static POOL_OWNER: OnceLock<u32> = OnceLock::new();
+
+fn in_fork_safe_pool<R: Send>(work: impl FnOnce() -> R + Send) -> R {
+    let me = std::process::id();
+    if *POOL_OWNER.get_or_init(|| me) == me {
+        return work();
+    }
+    match rayon::ThreadPoolBuilder::new().build() {
+        Ok(pool) => pool.install(work),
+        Err(_) => work(),
+    }
+}
 
 /// A validated simple polygon (see `immobilize.Polygon`).
 #[pyclass(module = "immobilize._core", frozen)]
@@ -200,9 +221,26 @@ impl Polygon {
             }
         };
         let opts = BatchOptions { second_order, margin };
-        let r = py
-            .detach(|| check_batch(&self.inner, k, &fvec, &tvec, vvec.as_deref(), mu, opts))
-            .map_err(|(g, e)| grasp_error(py, &e, Some(g)))?;
+        // Chunks, so that Ctrl-C interrupts a long batch between them.
+        let grasps = if k == 0 { 0 } else { fvec.len() / k };
+        let mut r = BatchResult::default();
+        let mut start = 0;
+        while start < grasps || (start == 0 && grasps == 0) {
+            let end = (start + BATCH_CHUNK).min(grasps);
+            let (lo, hi) = (start * k, end * k);
+            let vslice = vvec.as_deref().map(|v| &v[lo..hi]);
+            let part = py
+                .detach(|| {
+                    in_fork_safe_pool(|| check_batch(&self.inner, k, &fvec[lo..hi], &tvec[lo..hi], vslice, mu, opts))
+                })
+                .map_err(|(g, e)| grasp_error(py, &e, Some(start + g)))?;
+            r.append(part);
+            py.check_signals()?;
+            if grasps == 0 {
+                break;
+            }
+            start = end;
+        }
         let d = PyDict::new(py);
         d.set_item("form_closure", r.form_closure.into_pyarray(py))?;
         if let Some(x) = r.force_closure {

@@ -23,6 +23,21 @@ pub struct BatchResult {
     pub margin: Option<Vec<f64>>,
 }
 
+impl BatchResult {
+    /// Appends the columns of a later chunk.
+    pub fn append(&mut self, mut o: BatchResult) {
+        fn join<T>(a: &mut Option<Vec<T>>, b: Option<Vec<T>>) {
+            if let Some(mut b) = b {
+                a.get_or_insert_with(Vec::new).append(&mut b);
+            }
+        }
+        self.form_closure.append(&mut o.form_closure);
+        join(&mut self.force_closure, o.force_closure);
+        join(&mut self.second_order, o.second_order);
+        join(&mut self.margin, o.margin);
+    }
+}
+
 /// Grasp `g` has fingers `features[g*k .. g*k+k]` (edge or vertex indices, as flagged by
 /// `is_vertex`) at parameters `t` (ignored for vertex fingers). Validation runs first
 /// over every grasp, so an error names the first bad grasp and finger.
