@@ -34,6 +34,17 @@ def star(n: int, rng: np.random.Generator) -> Polygon:
     return Polygon(np.c_[r * np.cos(ang), r * np.sin(ang)])
 
 
+def comb(teeth: int) -> Polygon:
+    """A rectilinear integer comb: parallel edges and collinear runs everywhere."""
+    w = 2 * teeth - 1
+    v = [(0, 0), (w, 0), (w, 3)]
+    for k in range(teeth - 1):
+        x = w - 2 * k - 1
+        v += [(x, 3), (x, 1), (x - 1, 1), (x - 1, 3)]
+    v.append((0, 3))
+    return Polygon([[float(a), float(b)] for a, b in v])
+
+
 def timed(fn, repeat: int = 3) -> float:
     best = float("inf")
     for _ in range(repeat):
@@ -43,10 +54,15 @@ def timed(fn, repeat: int = 3) -> float:
     return best
 
 
-def bench_part(name: str, part: Polygon, grasps: int, rng: np.random.Generator) -> list[dict]:
+def bench_part(name: str, part: Polygon, grasps: int, rng: np.random.Generator,
+               grid: int | None = None) -> list[dict]:
     n = part.n
     features = rng.integers(0, n, (grasps, 4)).astype(np.int64)
-    t = rng.uniform(0.001, 0.999, (grasps, 4))
+    if grid:
+        # dyadic t on a grid: exact zero determinants (degenerate grasps) are common
+        t = rng.integers(1, grid, (grasps, 4)) / grid
+    else:
+        t = rng.uniform(0.001, 0.999, (grasps, 4))
     rows = []
     for label, kw in [
         ("form", {}),
@@ -91,6 +107,7 @@ def main() -> None:
     rows = []
     for name, part in parts:
         rows += bench_part(name, part, args.grasps, rng)
+    rows += bench_part("integer comb, 20 teeth, t on a 1/16 grid", comb(20), args.grasps, rng, grid=16)
     for r in rows:
         print(f"{r['part']:32s} {r['fingers']:18s} {r['what']:32s} {r['grasps']:>8d} grasps "
               f"{r['seconds']:8.3f} s  {r['grasps_per_second']:>10,d} grasps/s")
