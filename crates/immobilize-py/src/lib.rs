@@ -43,11 +43,9 @@ struct Polygon {
     inner: EnginePolygon,
 }
 
-fn param(py: Python<'_>, num: BigInt, den: BigInt, finger: Option<usize>) -> PyResult<ExactParam> {
-    ExactParam::from_ratio(num, den).map_err(|_| {
-        let e = FingerError::TOutOfRange { finger: finger.unwrap_or(0), edge: 0, t: "nan".into() };
-        grasp_error(py, &e, None)
-    })
+fn param(py: Python<'_>, num: BigInt, den: BigInt, finger: usize, edge: usize) -> PyResult<ExactParam> {
+    let text = format!("{num}/{den}");
+    ExactParam::from_ratio(num, den).map_err(|_| grasp_error(py, &FingerError::TOutOfRange { finger, edge, t: text }, None))
 }
 
 fn parse_fingers(py: Python<'_>, fingers: &Bound<'_, PyAny>) -> PyResult<Vec<Finger>> {
@@ -62,7 +60,7 @@ fn parse_fingers(py: Python<'_>, fingers: &Bound<'_, PyAny>) -> PyResult<Vec<Fin
             "e" => {
                 let num: BigInt = tup.get_item(2)?.extract()?;
                 let den: BigInt = tup.get_item(3)?.extract()?;
-                out.push(Finger::Edge { edge: index, t: param(py, num, den, Some(k))? });
+                out.push(Finger::Edge { edge: index, t: param(py, num, den, k, index)? });
             }
             "v" => out.push(Finger::Vertex { vertex: index }),
             _ => return Err(PyValueError::new_err(format!("finger {k}: unknown feature tag {tag:?}"))),

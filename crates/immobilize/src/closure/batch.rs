@@ -2,7 +2,7 @@
 
 use rayon::prelude::*;
 
-use super::check::{check_grasp, validate_fingers, validate_mu, CheckOptions};
+use super::check::{check_valid_grasp, validate_fingers, validate_mu, CheckOptions};
 use crate::kernel::ExactParam;
 use crate::part::{Finger, FingerError, Polygon};
 
@@ -84,15 +84,14 @@ pub fn check_batch(
     (0..g)
         .into_par_iter()
         .map(|gi| build(gi).and_then(|fs| validate_fingers(part, &fs)).map_err(|e| (gi, e)))
-        .collect::<Result<Vec<()>, _>>()
-        .map_err(|e| e)?;
+        .collect::<Result<Vec<()>, _>>()?;
     let copts = CheckOptions { second_order: opts.second_order, margin: opts.margin, certificates: false };
     let verdicts: Vec<_> = (0..g)
         .into_par_iter()
         .with_min_len(256)
         .map(|gi| {
             let fs = build(gi).expect("validated");
-            check_grasp(part, &fs, mu.as_ref(), copts).expect("validated")
+            check_valid_grasp(part, &fs, mu.as_ref(), copts)
         })
         .collect();
     Ok(BatchResult {

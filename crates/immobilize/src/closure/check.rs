@@ -97,6 +97,16 @@ pub fn check_grasp(
     if let Some(m) = mu {
         validate_mu(m)?;
     }
+    Ok(check_valid_grasp(part, fingers, mu, opts))
+}
+
+/// [`check_grasp`] for fingers and `mu` already validated (the batch validates once).
+pub fn check_valid_grasp(
+    part: &Polygon,
+    fingers: &[Finger],
+    mu: Option<&ExactParam>,
+    opts: CheckOptions,
+) -> GraspVerdict {
     let ws = WrenchSet::new(part, fingers, None);
     let cert = |sep: &Separator, ws: &WrenchSet| if opts.certificates { Some(sep.vector(ws)) } else { None };
     let decide = |ws: &WrenchSet| -> (bool, Option<[Dyadic; 3]>) {
@@ -128,13 +138,5 @@ pub fn check_grasp(
         (Some(ok), Some(how))
     };
     let margin = if opts.margin && form_closure { Some(margin(part, fingers, &ws)) } else { None };
-    Ok(GraspVerdict {
-        form_closure,
-        form_certificate,
-        force_closure,
-        force_certificate,
-        second_order,
-        second_order_method,
-        margin,
-    })
+    GraspVerdict { form_closure, form_certificate, force_closure, force_certificate, second_order, second_order_method, margin }
 }

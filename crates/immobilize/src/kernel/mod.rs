@@ -30,36 +30,6 @@ pub use ring::{cross3, det2, det3, dot3, Ring};
 pub use sign::Sign;
 pub use static_filter::{cross_nonzero_static, det3_static, orient3};
 
-/// Sign of a polynomial given generically: filtered first, exact on demand.
-pub fn filtered_sign<F>(f: F) -> Sign
-where
-    F: Fn(Kernel) -> KernelValue,
-{
-    match f(Kernel::Approx) {
-        KernelValue::Approx(a) => match a.sign() {
-            Some(s) => s,
-            None => match f(Kernel::Exact) {
-                KernelValue::Exact(e) => e.sign(),
-                KernelValue::Approx(_) => unreachable!("exact kernel returned an approximation"),
-            },
-        },
-        KernelValue::Exact(e) => e.sign(),
-    }
-}
-
-/// Which kernel a generic evaluation should run in (see [`filtered_sign`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kernel {
-    Approx,
-    Exact,
-}
-
-/// A value computed in one of the kernels.
-pub enum KernelValue {
-    Approx(Approx),
-    Exact(Dyadic),
-}
-
 /// Orientation of three points: the exact sign of `(b - a) x (c - a)`.
 ///
 /// Shewchuk's adaptive predicate (the `robust` crate) assumes that no intermediate

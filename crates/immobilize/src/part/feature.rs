@@ -27,6 +27,8 @@ pub enum Finger {
 }
 
 impl Finger {
+    /// A finger on edge `e<edge>` at the double `t`. Panics if `t` is not finite (use
+    /// `Finger::Edge` with [`ExactParam`] to handle that case).
     pub fn edge(edge: usize, t: f64) -> Finger {
         Finger::Edge { edge, t: ExactParam::from_f64(t).expect("finite t") }
     }
