@@ -69,6 +69,20 @@ fn parse_fingers(py: Python<'_>, fingers: &Bound<'_, PyAny>) -> PyResult<Vec<Fin
     Ok(out)
 }
 
+fn parse_features(features: &Bound<'_, PyAny>) -> PyResult<Vec<immobilize::part::Feature>> {
+    let mut out = Vec::new();
+    for (k, item) in features.try_iter()?.enumerate() {
+        let (tag, index): (String, i64) = item?.extract()?;
+        let index = if index < 0 { usize::MAX } else { index as usize };
+        out.push(match tag.as_str() {
+            "e" => immobilize::part::Feature::Edge(index),
+            "v" => immobilize::part::Feature::Vertex(index),
+            _ => return Err(PyValueError::new_err(format!("feature {k}: unknown tag {tag:?}"))),
+        });
+    }
+    Ok(out)
+}
+
 fn parse_mu(py: Python<'_>, mu: Option<(BigInt, BigInt)>) -> PyResult<Option<ExactParam>> {
     match mu {
         None => Ok(None),
@@ -251,6 +265,35 @@ impl Polygon {
             d.set_item("margin", x.into_pyarray(py))?;
         }
         Ok(d)
+    }
+
+    /// `features`: list of `("e", i)` / `("v", i)`. Returns `(admits, witness)` where the
+    /// witness is a list of fingers `("e", i, num, den)` / `("v", i)` or None.
+    fn form_closure_witness<'py>(&self, py: Python<'py>, features: &Bound<'py, PyAny>) -> PyResult<(bool, Py<PyAny>)> {
+        let fs = parse_features(features)?;
+        immobilize::enumerate::validate_features(&self.inner, &fs).map_err(|e| grasp_error(py, &e, None))?;
+        let admits = py.detach(|| immobilize::enumerate::admits_form_closure(&self.inner, &fs));
+        if !admits {
+            return Ok((false, py.None()));
+        }
+        let w = py.detach(|| immobilize::enumerate::form_closure_witness(&self.inner, &fs));
+        let Some(w) = w else {
+            return Err(PyValueError::new_err("internal error: no witness for an admitted combination"));
+        };
+        let items = PyList::empty(py);
+        for f in &w {
+            match f {
+                Finger::Vertex { vertex } => items.append(("v", *vertex))?,
+                Finger::Edge { edge, t } => {
+                    let s = t.to_fraction_string();
+                    let (num, den) = s.split_once('/').unwrap_or((s.as_str(), "1"));
+                    let num: BigInt = num.parse().expect("integer");
+                    let den: BigInt = den.parse().expect("integer");
+                    items.append(("e", *edge, num, den))?
+                }
+            }
+        }
+        Ok((true, items.into_any().unbind()))
     }
 
     #[pyo3(signature = (fingers, mu=None))]

@@ -23,3 +23,4 @@ pub mod closure;
 pub mod kernel;
 pub mod part;
 pub mod wrench;
+pub mod enumerate;

@@ -1,0 +1,9 @@
+//! Enumeration of immobilizing grasps (thesis chapters 3-7).
+//!
+//! The building block shared by every enumerator is the exact decision whether a
+//! *combination* (a multiset of features, one finger each) admits some placement that
+//! immobilizes the part, with a witness placement: [`combination`].
+
+pub mod combination;
+
+pub use combination::{admits_form_closure, form_closure_witness, validate_features};
