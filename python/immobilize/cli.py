@@ -1,7 +1,8 @@
 """The ``immobilize`` command-line tool.
 
 Commands mirror the Python API: ``info`` (``Polygon.info``), ``check``
-(``Polygon.check``) and ``plot`` (``immobilize.plot.render_svg``).
+(``Polygon.check``), ``enumerate`` (``Polygon.enumerate`` / ``count`` /
+``write_grasps``) and ``plot`` (``immobilize.plot.render_svg``).
 
 Error policy (FORMATS.md): every bad input, including a usage mistake, exits with status
 2 after printing exactly one line on standard error, ``immobilize: error: <where>:
@@ -135,6 +136,55 @@ def plot(part: str, fingers: tuple[str, ...], mu: str | None, output: str) -> No
     click.echo(f"wrote {output}")
 
 
+@cli.command()
+@_PART
+@click.option("--kind", default="form", show_default=True, metavar="KIND",
+              help="form (frictionless form closure; force and second-order are coming).")
+@click.option("--format", "fmt", type=click.Choice(["jsonl", "csv"]), default="jsonl",
+              show_default=True, help="Record format.")
+@click.option("--output", "-o", "output", default=None, metavar="FILE",
+              help="Write records to FILE instead of standard output.")
+@click.option("--include-redundant", is_flag=True,
+              help="Also report combinations of which a proper sub-multiset already holds.")
+@click.option("--count", "count_only", is_flag=True,
+              help="Print counts per kind and combination type instead of records.")
+@click.option("--max-fingers", type=click.IntRange(2, 4), default=4, show_default=True)
+def enumerate(part: str, kind: str, fmt: str, output: str | None, include_redundant: bool,
+              count_only: bool, max_fingers: int) -> None:
+    """Every minimal combination of fingers that immobilizes the part, with a witness."""
+    polygon = Polygon.from_file(part)
+    if count_only:
+        counts = polygon.count(kind, include_redundant=include_redundant,
+                               max_fingers=max_fingers)
+        click.echo(json.dumps(counts))
+        return
+    sys.stdout.flush()
+    progress = _progress_bar() if sys.stderr.isatty() else None
+    try:
+        written = polygon.write_grasps(output, kind=kind, format=fmt,
+                                       include_redundant=include_redundant,
+                                       max_fingers=max_fingers, progress=progress)
+    except OSError as exc:
+        if isinstance(exc, BrokenPipeError):
+            raise
+        raise _OutputError(str(exc)) from None
+    finally:
+        if progress is not None:
+            click.echo("", err=True)
+    if output is not None:
+        click.echo(f"wrote {written} records to {output}", err=True)
+
+
+def _progress_bar():
+    """A one-line progress report on standard error (only used on a terminal)."""
+    def report(done: int, total: int) -> None:
+        frac = done / total if total else 1.0
+        bar = "#" * int(30 * frac)
+        click.echo(f"\rcandidates {done:,}/{total:,} [{bar:<30}] {100 * frac:5.1f}%",
+                   err=True, nl=False)
+    return report
+
+
 def _yes(flag: bool) -> str:
     return "yes" if flag else "no"
 
@@ -180,7 +230,7 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(f"error: {_usage_where(exc)}{exc.format_message()}", EXIT_BAD_INPUT)
     except click.ClickException as exc:
         return _fail(f"error: {exc.format_message()}", EXIT_BAD_INPUT)
-    except click.Abort:
+    except (click.Abort, KeyboardInterrupt):
         return _fail("interrupted", EXIT_INTERRUPTED)
     except BrokenPipeError:
         # The reader went away (| head); that is not an error of ours.

@@ -294,6 +294,139 @@ class Polygon:
                 features, t, is_vertex, None if mu is None else float(mu),
                 bool(second_order), bool(margin))
 
+    # ------------------------------------------------------------------ enumeration
+
+    def enumerate(self, kind: str = "form", *, include_redundant: bool = False,
+                  max_fingers: int = 4) -> np.ndarray:
+        """Every minimal combination of fingers that can immobilize the part.
+
+        Parameters
+        ----------
+        kind : {"form"}
+            ``"form"``: frictionless form closure with at most four fingers on edges and
+            concave vertices (every combination type, two fingers on one edge included).
+        include_redundant : bool
+            Also return combinations of which a proper sub-multiset already holds.
+        max_fingers : int
+            At most 4.
+
+        Returns
+        -------
+        numpy.ndarray
+            A structured array, one row per combination in deterministic order, with
+            fields ``features`` (int64, 4; feature index, -1 past ``fingers``),
+            ``is_vertex`` (bool, 4), ``t`` (float64, 4; the witness placement, NaN for
+            vertex fingers and padding), ``fingers`` (uint8), ``redundant`` (bool) and
+            ``t_rounded`` (bool). Every witness is in form closure (checked exactly).
+            ``t_rounded`` marks the rare combination whose form-closure placements are
+            all too close to a vertex for doubles: ``t`` is then rounded, and
+            :meth:`witness` gives the exact placement (the JSONL records carry it as
+            ``t_exact``).
+
+        Examples
+        --------
+        >>> part = Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]])
+        >>> grasps = part.enumerate("form")
+        >>> len(grasps), Polygon.feature_names(grasps[0])
+        (5, ['e0', 'e5', 'v3'])
+        """
+        _check_kind(kind)
+        raw = self._core.enumerate_form(include_redundant, _max_fingers(max_fingers), True)
+        out = np.zeros(len(raw["fingers"]), dtype=GRASP_DTYPE)
+        for name in ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded"):
+            out[name] = raw[name]
+        return out
+
+    def count(self, kind: str = "form", *, include_redundant: bool = False,
+              max_fingers: int = 4) -> dict:
+        """Number of combinations per combination type, without building witnesses.
+
+        Returns
+        -------
+        dict
+            ``{"form": {"4e": 123, "1v+2e": 4, "4e(1x2)": 7, ...}}``; ``(1x2)`` marks one
+            edge carrying two fingers.
+
+        Examples
+        --------
+        >>> Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]]).count()
+        {'form': {'1v+2e': 1, '4e': 4}}
+        """
+        _check_kind(kind)
+        return {"form": dict(self._core.count_form(include_redundant, _max_fingers(max_fingers)))}
+
+    def write_grasps(self, path=None, *, kind: str = "form", format: str = "jsonl",
+                     include_redundant: bool = False, max_fingers: int = 4,
+                     progress=None) -> int:
+        """Stream every combination as FORMATS.md records to a file (or standard output).
+
+        The engine writes the records itself, as they are found, so memory stays flat.
+
+        Parameters
+        ----------
+        path : str or path-like, optional
+            Output file; standard output when omitted.
+        format : {"jsonl", "csv"}
+        progress : callable, optional
+            Called as ``progress(done, total)`` (candidates decided) between chunks.
+
+        Returns
+        -------
+        int
+            Number of records written.
+        """
+        _check_kind(kind)
+        if format not in ("jsonl", "csv"):
+            raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
+        target = None if path is None else os.fspath(path)
+        return self._core.write_form(target, format, include_redundant,
+                                     _max_fingers(max_fingers), progress)
+
+    def witness(self, features) -> list[Finger] | None:
+        """An exact form-closure placement for a combination, or None if it has none.
+
+        Parameters
+        ----------
+        features : list of str
+            Feature names such as ``["e0", "e0", "e2", "v3"]``.
+
+        Returns
+        -------
+        list of Finger or None
+            Fingers with exact ``t`` (a float when it is a double, else a Fraction).
+
+        Examples
+        --------
+        >>> part = Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]])
+        >>> [str(f) for f in part.witness(["e0", "e5", "v3"])]  # doctest: +SKIP
+        ['e0:5/8', 'e5:5/8', 'v3']
+        >>> part.witness(["e0", "e1"]) is None
+        True
+        """
+        items = []
+        for name in features:
+            f = parse_finger(name if name.startswith("v") else f"{name}:1/2")
+            items.append((f.kind, f.index))
+        with core_errors():
+            admits, fingers = self._core.form_closure_witness(items)
+        if not admits:
+            return None
+        out = []
+        for f in fingers:
+            if f[0] == "v":
+                out.append(Finger.vertex(f[1]))
+            else:
+                t = Fraction(f[2], f[3])
+                out.append(Finger.edge(f[1], float(t) if Fraction(float(t)) == t else t))
+        return out
+
+    @staticmethod
+    def feature_names(row) -> list[str]:
+        """The feature names (``"e0"``, ``"v3"``) of one row of :meth:`enumerate`."""
+        k = int(row["fingers"])
+        return [("v" if row["is_vertex"][j] else "e") + str(int(row["features"][j]))
+                for j in range(k)]
+
     def wrenches(self, fingers: Iterable[str | Finger], mu=None) -> list[tuple[Fraction, ...]]:
         """The exact generator wrenches ``(f_x, f_y, tau)`` of the fingers.
 
@@ -326,6 +459,24 @@ class Polygon:
     def __repr__(self) -> str:
         units = f", units={self.units!r}" if self.units else ""
         return f"Polygon(n={self.n}, orientation={self.orientation!r}{units})"
+
+
+GRASP_DTYPE = np.dtype([("features", np.int64, (4,)), ("is_vertex", np.bool_, (4,)),
+                        ("t", np.float64, (4,)), ("fingers", np.uint8), ("redundant", np.bool_),
+                        ("t_rounded", np.bool_)])
+
+
+def _check_kind(kind: str) -> None:
+    if kind != "form":
+        raise InvalidGraspError(
+            f"kind {kind!r}: only 'form' enumeration is available so far "
+            "(force and second-order enumeration are being built)", kind="bad-kind")
+
+
+def _max_fingers(k) -> int:
+    if not isinstance(k, int) or not 2 <= k <= 4:
+        raise InvalidGraspError(f"max_fingers = {k!r}: expected 2, 3 or 4", kind="bad-max-fingers")
+    return k
 
 
 def _as_vertex_array(vertices) -> np.ndarray:

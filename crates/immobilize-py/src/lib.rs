@@ -15,8 +15,10 @@ use immobilize::closure::{check_batch, check_grasp, BatchOptions, BatchResult, C
 
 /// Grasps per GIL-free stretch of a batch check.
 const BATCH_CHUNK: usize = 1 << 16;
+use immobilize::enumerate::{combination_type, enumerate_form_polygon, FormGrasp, FormOptions};
+use immobilize::io::{RecordFormat, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
-use immobilize::part::{Finger, FingerError, Orientation, Polygon as EnginePolygon};
+use immobilize::part::{Feature, Finger, FingerError, Orientation, Polygon as EnginePolygon};
 use immobilize::wrench::WrenchSet;
 
 use errors::{grasp_error, part_error, InvalidGraspError, InvalidPartError};
@@ -294,6 +296,140 @@ impl Polygon {
             }
         }
         Ok((true, items.into_any().unbind()))
+    }
+
+    /// Every minimal (or, with `include_redundant`, every) form-closure combination of at
+    /// most `max_fingers` fingers, as flat arrays (see docs/binding-contract.md).
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true))]
+    fn enumerate_form<'py>(
+        &self,
+        py: Python<'py>,
+        include_redundant: bool,
+        max_fingers: usize,
+        witnesses: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let opts = FormOptions { max_fingers, include_redundant, witnesses };
+        let mut rows: Vec<FormGrasp> = Vec::new();
+        py.detach(|| {
+            in_fork_safe_pool(|| enumerate_form_polygon(&self.inner, opts, |g| Ok(rows.push(g)), |_, _| true))
+        })
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let g = rows.len();
+        let mut feat = vec![-1i64; g * 4];
+        let mut isv = vec![false; g * 4];
+        let mut t = vec![f64::NAN; g * 4];
+        let mut fingers = vec![0u8; g];
+        let mut redundant = vec![false; g];
+        let mut rounded = vec![false; g];
+        for (r, row) in rows.iter().enumerate() {
+            fingers[r] = row.features.len() as u8;
+            redundant[r] = row.redundant;
+            for (j, f) in row.features.iter().enumerate() {
+                match *f {
+                    Feature::Edge(e) => feat[r * 4 + j] = e as i64,
+                    Feature::Vertex(v) => {
+                        feat[r * 4 + j] = v as i64;
+                        isv[r * 4 + j] = true;
+                    }
+                }
+            }
+            for (j, f) in row.witness.iter().enumerate() {
+                if let Finger::Edge { t: tp, .. } = f {
+                    t[r * 4 + j] = tp.value();
+                    if ExactParam::from_f64(tp.value()).map_or(true, |d| d != *tp) {
+                        rounded[r] = true;
+                    }
+                }
+            }
+        }
+        let d = PyDict::new(py);
+        d.set_item("features", feat.into_pyarray(py).reshape([g, 4])?)?;
+        d.set_item("is_vertex", isv.into_pyarray(py).reshape([g, 4])?)?;
+        d.set_item("t", t.into_pyarray(py).reshape([g, 4])?)?;
+        d.set_item("fingers", fingers.into_pyarray(py))?;
+        d.set_item("redundant", redundant.into_pyarray(py))?;
+        d.set_item("t_rounded", rounded.into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// Counts of form-closure combinations per combination type (no witnesses built).
+    #[pyo3(signature = (include_redundant=false, max_fingers=4))]
+    fn count_form<'py>(&self, py: Python<'py>, include_redundant: bool, max_fingers: usize) -> PyResult<Bound<'py, PyDict>> {
+        let opts = FormOptions { max_fingers, include_redundant, witnesses: false };
+        let mut counts: std::collections::BTreeMap<String, u64> = Default::default();
+        py.detach(|| {
+            in_fork_safe_pool(|| {
+                enumerate_form_polygon(
+                    &self.inner,
+                    opts,
+                    |g| {
+                        *counts.entry(combination_type(&g.features)).or_default() += 1;
+                        Ok(())
+                    },
+                    |_, _| true,
+                )
+            })
+        })
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let d = PyDict::new(py);
+        for (k, v) in counts {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// Streams form-closure records to `path` (standard output when None) in `format`
+    /// (`"jsonl"` or `"csv"`). `progress(done, total)` is called between chunks with the
+    /// number of candidates decided; Ctrl-C stops the run. Returns the records written.
+    #[pyo3(signature = (path, format="jsonl", include_redundant=false, max_fingers=4, progress=None))]
+    fn write_form(
+        &self,
+        py: Python<'_>,
+        path: Option<std::path::PathBuf>,
+        format: &str,
+        include_redundant: bool,
+        max_fingers: usize,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<u64> {
+        let fmt = RecordFormat::parse(format)
+            .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))?;
+        let sink: Box<dyn std::io::Write + Send> = match &path {
+            Some(p) => Box::new(std::fs::File::create(p).map_err(|e| {
+                pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display()))
+            })?),
+            None => Box::new(std::io::stdout()),
+        };
+        let opts = FormOptions { max_fingers, include_redundant, witnesses: true };
+        let result = py.detach(|| -> std::io::Result<u64> {
+            let mut w = RecordWriter::new(sink, fmt)?;
+            in_fork_safe_pool(|| {
+                enumerate_form_polygon(
+                    &self.inner,
+                    opts,
+                    |g| {
+                        w.form(&g)
+                    },
+                    |done, total| {
+                        Python::attach(|py| {
+                            if py.check_signals().is_err() {
+                                return false;
+                            }
+                            match &progress {
+                                Some(cb) => cb.call1(py, (done, total)).is_ok(),
+                                None => true,
+                            }
+                        })
+                    },
+                )
+            })?;
+            w.finish()
+        });
+        match result {
+            Ok(n) => Ok(n),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted")),
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(pyo3::exceptions::PyBrokenPipeError::new_err(e.to_string())),
+            Err(e) => Err(pyo3::exceptions::PyOSError::new_err(e.to_string())),
+        }
     }
 
     #[pyo3(signature = (fingers, mu=None))]

@@ -24,3 +24,4 @@ pub mod kernel;
 pub mod part;
 pub mod wrench;
 pub mod enumerate;
+pub mod io;

@@ -44,6 +44,7 @@ use crate::part::{Feature, Finger, FingerError, Polygon};
 use crate::wrench::WrenchSet;
 
 /// One force direction of a combination with its torque range.
+#[derive(Clone)]
 struct Normal<R> {
     n: [R; 2],
     lo: R,
@@ -203,6 +204,231 @@ fn decide<R: Ring>(ns: &[Normal<R>]) -> Option<bool> {
         }
     }
     Some(false)
+}
+
+/// The filtered normals of every feature of a part, computed once for the many
+/// combinations an enumerator decides.
+pub struct NormalTable<'a> {
+    part: &'a Polygon,
+    edges: Vec<Normal<Approx>>,
+    /// Indexed by vertex; empty for vertices that are not concave.
+    vertices: Vec<Vec<Normal<Approx>>>,
+}
+
+impl<'a> NormalTable<'a> {
+    pub fn new(part: &'a Polygon) -> NormalTable<'a> {
+        let edges = (0..part.len()).map(|i| normals::<Approx>(part, &[Feature::Edge(i)]).remove(0)).collect();
+        let vertices = (0..part.len())
+            .map(|v| if part.is_concave(v) { normals::<Approx>(part, &[Feature::Vertex(v)]) } else { Vec::new() })
+            .collect();
+        NormalTable { part, edges, vertices }
+    }
+
+    /// [`admits_form_closure`] for validated features, from the table.
+    pub fn admits(&self, features: &[Feature]) -> bool {
+        let mut ns: Vec<Normal<Approx>> = Vec::with_capacity(features.len() * 2);
+        for (k, f) in features.iter().enumerate() {
+            match *f {
+                Feature::Edge(i) => {
+                    let mut x = self.edges[i].clone();
+                    x.owner = k;
+                    ns.push(x);
+                }
+                Feature::Vertex(v) => {
+                    for x in &self.vertices[v] {
+                        let mut x = x.clone();
+                        x.owner = k;
+                        ns.push(x);
+                    }
+                }
+            }
+        }
+        if let Some(v) = decide(&ns) {
+            return v;
+        }
+        decide(&normals::<Dyadic>(self.part, features)).expect("the exact kernel always decides")
+    }
+}
+
+impl NormalTable<'_> {
+    /// A witness placement for an admitted combination, with every `t` a double (so the
+    /// record reads back exactly) whenever one can be found: the construction of
+    /// [`form_closure_witness`] run in doubles and steered to the middle of the torque
+    /// intervals, confirmed by the exact test; else the exact rational construction,
+    /// rounded and nudged to doubles; else the exact rational placement itself.
+    pub fn witness(&self, features: &[Feature]) -> Vec<Finger> {
+        let confirm = |f: &[Finger]| spans(&WrenchSet::new(self.part, f, None));
+        if let Some(f) = self.float_witness(features, &confirm) {
+            return f;
+        }
+        let exact = form_closure_witness(self.part, features).expect("admitted combination has a witness");
+        round_to_doubles(&exact, &confirm).unwrap_or(exact)
+    }
+
+    fn float_witness(&self, features: &[Feature], confirm: &dyn Fn(&[Finger]) -> bool) -> Option<Vec<Finger>> {
+        // (nx, ny, lo, hi, feature index)
+        let mut ns: Vec<(f64, f64, f64, f64, usize)> = Vec::new();
+        for (k, f) in features.iter().enumerate() {
+            let src: Vec<&Normal<Approx>> = match *f {
+                Feature::Edge(i) => vec![&self.edges[i]],
+                Feature::Vertex(v) => self.vertices[v].iter().collect(),
+            };
+            for x in src {
+                ns.push((x.n[0].v, x.n[1].v, x.lo.v, x.hi.v, k));
+            }
+        }
+        let k = ns.len();
+        let cross = |i: usize, j: usize| ns[i].0 * ns[j].1 - ns[i].1 * ns[j].0;
+        let mut rays: Vec<Vec<f64>> = Vec::new();
+        let mut push = |mut r: Vec<f64>| {
+            let s: f64 = r.iter().sum();
+            r.iter_mut().for_each(|x| *x /= s);
+            rays.push(r);
+        };
+        for i in 0..k {
+            for j in i + 1..k {
+                let dot = ns[i].0 * ns[j].0 + ns[i].1 * ns[j].1;
+                if cross(i, j) == 0.0 && dot < 0.0 {
+                    let mut r = vec![0.0; k];
+                    r[i] = ns[j].0.hypot(ns[j].1);
+                    r[j] = ns[i].0.hypot(ns[i].1);
+                    push(r);
+                }
+                for l in j + 1..k {
+                    let (a, b, c) = (cross(j, l), cross(l, i), cross(i, j));
+                    if (a > 0.0 && b > 0.0 && c > 0.0) || (a < 0.0 && b < 0.0 && c < 0.0) {
+                        let mut r = vec![0.0; k];
+                        r[i] = a.abs();
+                        r[j] = b.abs();
+                        r[l] = c.abs();
+                        push(r);
+                    }
+                }
+            }
+        }
+        if rays.is_empty() {
+            return None;
+        }
+        let lo = |m: &[f64]| m.iter().zip(&ns).map(|(w, x)| w * x.2).sum::<f64>();
+        let hi = |m: &[f64]| m.iter().zip(&ns).map(|(w, x)| w * x.3).sum::<f64>();
+        let mut mu0 = vec![0.0; k];
+        for r in &rays {
+            mu0.iter_mut().zip(r).for_each(|(m, w)| *m += w / rays.len() as f64);
+        }
+        let has_edge = features.iter().any(|f| matches!(f, Feature::Edge(_)));
+        // Candidate equilibria: rays and pairs of rays, nudged into the open cone; keep
+        // the one whose common torque position theta is nearest the middle.
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        let mut consider = |m: Vec<f64>| {
+            let (l, h) = (lo(&m), hi(&m));
+            let theta = if has_edge { -l / (h - l) } else { 0.5 };
+            if has_edge && !(theta > 0.0 && theta < 1.0) {
+                return;
+            }
+            let score = theta.min(1.0 - theta);
+            if best.as_ref().map_or(true, |b| score > b.0) {
+                best = Some((score, m));
+            }
+        };
+        for (a, ra) in rays.iter().enumerate() {
+            for eps in [0.05, 0.5] {
+                consider(ra.iter().zip(&mu0).map(|(x, y)| x + eps * y).collect());
+            }
+            for rb in &rays[a + 1..] {
+                for s in [0.25, 1.0, 4.0] {
+                    consider(ra.iter().zip(rb).zip(&mu0).map(|((x, y), z)| x + s * y + 0.05 * z).collect());
+                }
+            }
+        }
+        let (_, mu) = best?;
+        let theta = if has_edge { -lo(&mu) / (hi(&mu) - lo(&mu)) } else { 0.5 };
+        let sigma = self.part.sigma();
+        let build = |th: &[f64]| -> Vec<Finger> {
+            features
+                .iter()
+                .enumerate()
+                .map(|(idx, f)| match *f {
+                    Feature::Vertex(v) => Finger::Vertex { vertex: v },
+                    Feature::Edge(e) => {
+                        let t = if sigma > 0.0 { th[idx] } else { 1.0 - th[idx] };
+                        Finger::Edge { edge: e, t: ExactParam::from_f64(t).expect("finite") }
+                    }
+                })
+                .collect()
+        };
+        let mut th = vec![theta; features.len()];
+        let f = build(&th);
+        if confirm(&f) {
+            return Some(f);
+        }
+        // Rank 2 at the common theta (concurrent lines, or two fingers at one point):
+        // slide pairs of edge fingers apart along sum mu_j tau_j = const.
+        let weight = |owner: usize| -> f64 {
+            ns.iter().zip(&mu).filter(|(x, _)| x.4 == owner).map(|(x, m)| m * (x.3 - x.2)).sum()
+        };
+        let edges: Vec<usize> = (0..features.len()).filter(|&i| matches!(features[i], Feature::Edge(_))).collect();
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for (x, &a) in edges.iter().enumerate() {
+            for &b in &edges[x + 1..] {
+                pairs.push((a, b));
+            }
+        }
+        pairs.sort_by_key(|&(a, b)| features[a] != features[b]);
+        let room = theta.min(1.0 - theta);
+        for frac in [0.5, 0.25, 0.1, 0.03, 0.01, 1e-3, 1e-5] {
+            for &(a, b) in &pairs {
+                let (wa, wb) = (weight(a), weight(b));
+                for sign in [1.0, -1.0] {
+                    let d = sign * frac * room;
+                    th[a] = theta + d;
+                    th[b] = theta - d * wa / wb;
+                    if th[a] > 0.0 && th[a] < 1.0 && th[b] > 0.0 && th[b] < 1.0 {
+                        let f = build(&th);
+                        if confirm(&f) {
+                            return Some(f);
+                        }
+                    }
+                    th[a] = theta;
+                    th[b] = theta;
+                }
+            }
+        }
+        None
+    }
+}
+
+/// The nearest placement with double parameters that the exact test confirms, searched
+/// from the rounded exact one by small single-finger moves.
+fn round_to_doubles(exact: &[Finger], confirm: &dyn Fn(&[Finger]) -> bool) -> Option<Vec<Finger>> {
+    let rounded: Vec<Finger> = exact
+        .iter()
+        .map(|f| match f {
+            Finger::Edge { edge, t } => Finger::edge(*edge, t.value().clamp(f64::EPSILON, 1.0 - f64::EPSILON)),
+            v => v.clone(),
+        })
+        .collect();
+    if confirm(&rounded) {
+        return Some(rounded);
+    }
+    for k in 1..=50 {
+        let rel = 0.5f64.powi(k);
+        for j in 0..rounded.len() {
+            if let Finger::Edge { edge, t } = &rounded[j] {
+                let tv = t.value();
+                for sign in [1.0, -1.0] {
+                    let nt = tv + sign * rel * tv.min(1.0 - tv);
+                    if nt > 0.0 && nt < 1.0 {
+                        let mut f = rounded.clone();
+                        f[j] = Finger::edge(*edge, nt);
+                        if confirm(&f) {
+                            return Some(f);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    None
 }
 
 /// Checks that every feature exists and every vertex feature is concave.

@@ -5,5 +5,7 @@
 //! immobilizes the part, with a witness placement: [`combination`].
 
 pub mod combination;
+pub mod form_polygon;
 
-pub use combination::{admits_form_closure, form_closure_witness, validate_features};
+pub use combination::{admits_form_closure, form_closure_witness, validate_features, NormalTable};
+pub use form_polygon::{combination_type, enumerate_form_polygon, FormGrasp, FormOptions};

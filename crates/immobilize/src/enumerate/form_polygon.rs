@@ -1,0 +1,239 @@
+//! Every minimal combination of at most four frictionless fingers that admits a
+//! form-closure grasp of a simple polygon (thesis chapter 3, and every combination type
+//! beyond it: two fingers on one edge, a concave vertex with three edges, ...).
+//!
+//! **Current algorithm: the candidate loop.** Every multiset of features (an edge at
+//! most twice, a concave vertex at most once; a third finger on a straight edge never
+//! helps, two at one vertex add nothing) is decided by the exact O(k^3) circuit test of
+//! [`super::combination`], in parallel, from a table of filtered normals; a multiset is
+//! *redundant* when a proper sub-multiset already admits form closure. Candidates are
+//! pruned only by proofs. This is exact and complete but visits all O((n+m)^4)
+//! candidates; the output-sensitive screen/intersection-search algorithms of chapter 3
+//! (and the rectilinear routines of section 3.3) replace it type by type, and it stays
+//! as the baseline they are measured against.
+//!
+//! Output order is deterministic: by number of fingers, then lexicographically by the
+//! sorted features (edges before vertices, by index).
+
+use std::collections::HashSet;
+
+use rayon::prelude::*;
+
+use super::combination::NormalTable;
+use crate::part::{Feature, Finger, Polygon};
+
+/// One reported combination.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FormGrasp {
+    /// Sorted multiset of features, one finger each.
+    pub features: Vec<Feature>,
+    pub redundant: bool,
+    /// A placement in form closure (exactly checked), in the order of `features`.
+    pub witness: Vec<Finger>,
+}
+
+/// Options of the form-closure enumeration.
+#[derive(Clone, Copy, Debug)]
+pub struct FormOptions {
+    pub max_fingers: usize,
+    pub include_redundant: bool,
+    /// Build witnesses (counting does not need them).
+    pub witnesses: bool,
+}
+
+impl Default for FormOptions {
+    fn default() -> Self {
+        FormOptions { max_fingers: 4, include_redundant: false, witnesses: true }
+    }
+}
+
+/// The feature pool: every edge twice, every concave vertex once, in canonical order.
+fn pool(part: &Polygon) -> Vec<Feature> {
+    let mut p = Vec::new();
+    for i in 0..part.len() {
+        p.push(Feature::Edge(i));
+        p.push(Feature::Edge(i));
+    }
+    for v in part.concave_vertices() {
+        p.push(Feature::Vertex(v));
+    }
+    p
+}
+
+/// All sorted multisets of `k` entries of the pool (distinct as multisets) whose first
+/// entry is `pool[first]`.
+fn multisets_from(pool: &[Feature], first: usize, k: usize, out: &mut Vec<Vec<Feature>>) {
+    fn rec(pool: &[Feature], start: usize, k: usize, cur: &mut Vec<Feature>, out: &mut Vec<Vec<Feature>>) {
+        if cur.len() == k {
+            out.push(cur.clone());
+            return;
+        }
+        let mut last: Option<Feature> = None;
+        for i in start..pool.len() {
+            // Skip a repeated pool entry unless it extends the multiset by the copy.
+            if last == Some(pool[i]) {
+                continue;
+            }
+            last = Some(pool[i]);
+            cur.push(pool[i]);
+            rec(pool, i + 1, k, cur, out);
+            cur.pop();
+        }
+    }
+    if first > 0 && pool[first - 1] == pool[first] {
+        return; // the copy as a first entry repeats the original's multisets
+    }
+    let mut cur = vec![pool[first]];
+    rec(pool, first + 1, k, &mut cur, out);
+}
+
+/// Proper sub-multisets (size >= 2) of a sorted multiset.
+fn proper_subs(ms: &[Feature]) -> Vec<Vec<Feature>> {
+    let k = ms.len();
+    let mut out = Vec::new();
+    for mask in 1..(1u32 << k) - 1 {
+        if mask.count_ones() < 2 {
+            continue;
+        }
+        let sub: Vec<Feature> = (0..k).filter(|&i| mask >> i & 1 == 1).map(|i| ms[i]).collect();
+        if !out.contains(&sub) {
+            out.push(sub);
+        }
+    }
+    out
+}
+
+/// Runs the enumeration, calling `emit` for each reported combination in order, and
+/// `progress` with (done, total) candidate counts between chunks; `progress` returning
+/// false stops the run with an `Interrupted` error.
+pub fn enumerate_form_polygon(
+    part: &Polygon,
+    opts: FormOptions,
+    mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
+    mut progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<()> {
+    let table = NormalTable::new(part);
+    let pool = pool(part);
+    let max = opts.max_fingers.min(4);
+    // Admitted multisets of fewer than `max` fingers, to decide redundancy.
+    let mut admitted: HashSet<Vec<Feature>> = HashSet::new();
+    let total: u64 = (2..=max).map(|k| count_multisets(&pool, k)).sum();
+    let mut done = 0u64;
+    for k in 2..=max {
+        // Chunks by first entry keep memory to one chunk's output and the order fixed.
+        let chunk = 8usize;
+        let firsts: Vec<usize> = (0..pool.len()).collect();
+        for group in firsts.chunks(chunk) {
+            let found: Vec<(Vec<(Vec<Feature>, bool)>, u64)> = group
+                .par_iter()
+                .map(|&first| {
+                    let mut cands = Vec::new();
+                    multisets_from(&pool, first, k, &mut cands);
+                    let n = cands.len() as u64;
+                    let hits: Vec<(Vec<Feature>, bool)> = cands
+                        .into_iter()
+                        .filter(|ms| table.admits(ms))
+                        .map(|ms| {
+                            let redundant = proper_subs(&ms).iter().any(|s| admitted.contains(s));
+                            (ms, redundant)
+                        })
+                        .collect();
+                    (hits, n)
+                })
+                .collect();
+            for (hits, n) in found {
+                done += n;
+                for (ms, redundant) in hits {
+                    if k < max {
+                        admitted.insert(ms.clone());
+                    }
+                    if redundant && !opts.include_redundant {
+                        continue;
+                    }
+                    let witness = if opts.witnesses { table.witness(&ms) } else { Vec::new() };
+                    emit(FormGrasp { features: ms, redundant, witness })?;
+                }
+            }
+            if !progress(done, total) {
+                return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted"));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn count_multisets(pool: &[Feature], k: usize) -> u64 {
+    // Multisets of size k from e edges (multiplicity <= 2) and m vertices (<= 1).
+    let e = pool.iter().filter(|f| matches!(f, Feature::Edge(_))).count() as u64 / 2;
+    let m = pool.iter().filter(|f| matches!(f, Feature::Vertex(_))).count() as u64;
+    let choose = |n: u64, r: u64| -> u64 {
+        if r > n {
+            return 0;
+        }
+        (0..r).fold(1u64, |acc, i| acc * (n - i) / (i + 1))
+    };
+    let mut total = 0;
+    // d doubled edges, s single edges, v vertices: 2d + s + v = k.
+    for d in 0..=k as u64 / 2 {
+        for s in 0..=(k as u64 - 2 * d) {
+            let v = k as u64 - 2 * d - s;
+            total += choose(e, d) * choose(e - d.min(e), s) * choose(m, v);
+        }
+    }
+    total
+}
+
+/// The combination type of a sorted multiset, e.g. `"1v+2e"` or `"4e(1x2)"` (one edge
+/// carrying two fingers).
+pub fn combination_type(ms: &[Feature]) -> String {
+    let ne = ms.iter().filter(|f| matches!(f, Feature::Edge(_))).count();
+    let nv = ms.len() - ne;
+    let mut s = String::new();
+    if nv > 0 {
+        s.push_str(&format!("{nv}v"));
+    }
+    if ne > 0 {
+        if !s.is_empty() {
+            s.push('+');
+        }
+        s.push_str(&format!("{ne}e"));
+    }
+    let doubled = ms.windows(2).filter(|w| w[0] == w[1]).count();
+    if doubled > 0 {
+        s.push_str(&format!("({doubled}x2)"));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_match_the_generator() {
+        let p = Polygon::new(vec![[0., 0.], [3., 0.], [3., 1.], [1., 1.], [1., 3.], [0., 3.]]).unwrap();
+        let pool = pool(&p);
+        for k in 2..=4 {
+            let mut all = Vec::new();
+            for f in 0..pool.len() {
+                multisets_from(&pool, f, k, &mut all);
+            }
+            let set: HashSet<_> = all.iter().cloned().collect();
+            assert_eq!(set.len(), all.len(), "duplicates at k = {k}");
+            assert_eq!(all.len() as u64, count_multisets(&pool, k), "k = {k}");
+        }
+    }
+
+    #[test]
+    fn l_shape_results() {
+        let p = Polygon::new(vec![[0., 0.], [3., 0.], [3., 1.], [1., 1.], [1., 3.], [0., 3.]]).unwrap();
+        let mut got = Vec::new();
+        enumerate_form_polygon(&p, FormOptions::default(), |g| Ok(got.push(g)), |_, _| true).unwrap();
+        let names: Vec<String> = got
+            .iter()
+            .map(|g| g.features.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(","))
+            .collect();
+        assert!(names.contains(&"e0,e5,v3".to_string()), "{names:?}");
+        assert_eq!(got.len(), 5, "{names:?}");
+    }
+}

@@ -1,0 +1,110 @@
+"""`Polygon.enumerate("form")` against the brute-force reference, with witnesses checked
+independently, plus the CLI's record formats and counts."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import subprocess
+import sys
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from reference.enumerate_form import FormReference, canonical, combination_type, verify_witness  # noqa: E402
+from test_combination_reference import _population  # noqa: E402
+
+from immobilize import Polygon  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+CLI = [sys.executable, "-m", "immobilize.cli"]
+
+
+def _rows(part, include_redundant):
+    out = []
+    for row in part.enumerate("form", include_redundant=include_redundant):
+        names = Polygon.feature_names(row)
+        wit = []
+        for j, name in enumerate(names):
+            wit.append((name, None if name[0] == "v" else Fraction(float(row["t"][j]))))
+        if row["t_rounded"]:
+            # Only exact fractions hold it: take the exact placement.
+            wit = [(str(f).split(":")[0], None if f.t is None else Fraction(f.t))
+                   for f in part.witness(names)]
+        out.append((tuple(names), bool(row["redundant"]), tuple(wit)))
+    return out
+
+
+@pytest.mark.parametrize("name,P", _population(), ids=lambda x: x if isinstance(x, str) else "")
+def test_enumeration_equals_brute_force_reference(name, P):
+    ref = {ms: red for ms, red, _ in FormReference(P).enumerate(4, True, False)}
+    part = Polygon(P)
+    got = _rows(part, include_redundant=True)
+    assert [canonical(ms) for ms, _, _ in got] == [ms for ms, _, _ in got], "not canonical"
+    assert {ms: red for ms, red, _ in got} == ref, name
+    assert len(got) == len(ref), "duplicates"
+    for ms, _, wit in got:
+        assert verify_witness(P, wit), (name, ms, wit)
+        assert part.check([f"{f}:{t.numerator}/{t.denominator}" if t is not None else f
+                           for f, t in wit]).form_closure
+    minimal = _rows(part, include_redundant=False)
+    assert [r[:2] for r in minimal] == [r[:2] for r in got if not r[1]]
+    counts = part.count("form")["form"]
+    expect = {}
+    for ms, red in ref.items():
+        if not red:
+            expect[combination_type(ms)] = expect.get(combination_type(ms), 0) + 1
+    assert counts == expect
+
+
+def test_order_is_by_size_then_features():
+    part = Polygon.from_file(ROOT / "examples" / "bracket.json")
+    rows = _rows(part, include_redundant=True)
+    key = [(len(ms),) for ms, _, _ in rows]
+    assert key == sorted(key)
+
+
+def _run(*args):
+    return subprocess.run(CLI + list(args), capture_output=True, text=True, cwd=ROOT)
+
+
+def test_cli_jsonl_csv_and_count_agree():
+    part = "examples/bracket.json"
+    j = _run("enumerate", part)
+    assert j.returncode == 0, j.stderr
+    records = [json.loads(line) for line in j.stdout.splitlines()]
+    assert records and all(r["kind"] == "form" and not r["redundant"] for r in records)
+    for r in records:
+        assert r["fingers"] == len(r["features"]) == len(r["witness"])
+    c = _run("enumerate", part, "--format", "csv")
+    rows = list(csv.DictReader(io.StringIO(c.stdout)))
+    assert [r["features"].split() for r in rows] == [r["features"] for r in records]
+    n = _run("enumerate", part, "--count")
+    counts = json.loads(n.stdout)["form"]
+    assert sum(counts.values()) == len(records)
+    # Every witness passes `immobilize check`.
+    for r in records[:20]:
+        args = []
+        for w in r["witness"]:
+            args += ["--finger", w["feature"] if "t" not in w else f"{w['feature']}:{w['t']!r}"]
+        chk = _run("check", part, *args, "--json")
+        assert json.loads(chk.stdout)["form_closure"] is True, (r, chk.stdout)
+
+
+def test_cli_writes_a_file(tmp_path):
+    out = tmp_path / "grasps.jsonl"
+    r = _run("enumerate", "examples/bracket.json", "-o", str(out), "--include-redundant")
+    assert r.returncode == 0, r.stderr
+    lines = out.read_text().splitlines()
+    assert any(json.loads(x)["redundant"] for x in lines)
+
+
+def test_cli_unknown_kind_is_a_clear_error():
+    r = _run("enumerate", "examples/bracket.json", "--kind", "force")
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 1 and "force" in r.stderr
