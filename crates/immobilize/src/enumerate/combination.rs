@@ -39,12 +39,12 @@ use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
 
 use crate::closure::positive_span::spans;
-use crate::kernel::{det2, det3, Approx, Dyadic, ExactParam, Ring, Sign};
+use crate::kernel::{det2, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};
 use crate::part::{Feature, Finger, FingerError, Polygon};
 use crate::wrench::WrenchSet;
 
 /// One force direction of a combination with its torque range.
-#[derive(Clone)]
+#[derive(Clone, Copy)]
 struct Normal<R> {
     n: [R; 2],
     lo: R,
@@ -52,6 +52,9 @@ struct Normal<R> {
     /// Index of the feature (in the combination) it belongs to.
     owner: usize,
     edge: bool,
+    /// The edge whose normal this is: equal lines have equal normals, known without
+    /// arithmetic (two fingers on one edge, a vertex and its incident edge).
+    line: usize,
 }
 
 fn normals<R: Ring>(part: &Polygon, features: &[Feature]) -> Vec<Normal<R>> {
@@ -75,7 +78,7 @@ fn normals<R: Ring>(part: &Polygon, features: &[Feature]) -> Vec<Normal<R>> {
                 // Torque grows with t exactly when d x n = sigma |d|^2 > 0.
                 let (n, ta, tb) = line(i);
                 let (lo, hi) = if sigma > 0.0 { (ta, tb) } else { (tb, ta) };
-                out.push(Normal { n, lo, hi, owner: k, edge: true });
+                out.push(Normal { n, lo, hi, owner: k, edge: true, line: i });
             }
             Feature::Vertex(v) => {
                 let p = part.vertex(v);
@@ -83,7 +86,7 @@ fn normals<R: Ring>(part: &Polygon, features: &[Feature]) -> Vec<Normal<R>> {
                 for e in [(v + nverts - 1) % nverts, v] {
                     let (n, _, _) = line(e);
                     let tau = det2(&px, &py, &n[0], &n[1]);
-                    out.push(Normal { n, lo: tau.clone(), hi: tau, owner: k, edge: false });
+                    out.push(Normal { n, lo: tau.clone(), hi: tau, owner: k, edge: false, line: e });
                 }
             }
         }
@@ -112,6 +115,10 @@ fn circuits<R: Ring>(ns: &[Normal<R>]) -> Option<Vec<Circuit<R>>> {
     let mut out = Vec::new();
     for i in 0..k {
         for j in i + 1..k {
+            if ns[i].line == ns[j].line {
+                par[i * k + j] = true; // the same normal twice: parallel, never opposite
+                continue;
+            }
             if cross(i, j).certain_sign()?.is_zero() {
                 par[i * k + j] = true;
                 let dot = ns[i].n[0].mul(&ns[j].n[0]).add(&ns[i].n[1].mul(&ns[j].n[1]));
@@ -152,6 +159,9 @@ fn decide<R: Ring>(ns: &[Normal<R>]) -> Option<bool> {
     let mut spans_plane = false;
     'outer: for i in 0..ns.len() {
         for j in i + 1..ns.len() {
+            if ns[i].line == ns[j].line {
+                continue;
+            }
             if !det2(&ns[i].n[0], &ns[i].n[1], &ns[j].n[0], &ns[j].n[1]).certain_sign()?.is_zero() {
                 spans_plane = true;
                 break 'outer;
@@ -226,28 +236,120 @@ impl<'a> NormalTable<'a> {
 
     /// [`admits_form_closure`] for validated features, from the table.
     pub fn admits(&self, features: &[Feature]) -> bool {
-        let mut ns: Vec<Normal<Approx>> = Vec::with_capacity(features.len() * 2);
-        for (k, f) in features.iter().enumerate() {
-            match *f {
-                Feature::Edge(i) => {
-                    let mut x = self.edges[i].clone();
-                    x.owner = k;
-                    ns.push(x);
-                }
-                Feature::Vertex(v) => {
-                    for x in &self.vertices[v] {
-                        let mut x = x.clone();
-                        x.owner = k;
-                        ns.push(x);
-                    }
-                }
+        let mut buf = [self.edges[0]; 8];
+        let mut k = 0;
+        for (idx, f) in features.iter().enumerate() {
+            let src: &[Normal<Approx>] = match *f {
+                Feature::Edge(i) => std::slice::from_ref(&self.edges[i]),
+                Feature::Vertex(v) => &self.vertices[v],
+            };
+            for x in src {
+                buf[k] = *x;
+                buf[k].owner = idx;
+                k += 1;
             }
         }
-        if let Some(v) = decide(&ns) {
+        let ns = &buf[..k];
+        if let Some(v) = decide_static(ns) {
+            return v;
+        }
+        if let Some(v) = decide(ns) {
             return v;
         }
         decide(&normals::<Dyadic>(self.part, features)).expect("the exact kernel always decides")
     }
+}
+
+/// [`decide`] without allocation, on static error bounds: the candidate loop's hot path.
+/// `None` when a bound is inconclusive or an antiparallel pair needs the general code.
+fn decide_static(ns: &[Normal<Approx>]) -> Option<bool> {
+    let k = ns.len();
+    if k < 4 {
+        return Some(false);
+    }
+    let row = |x: &Normal<Approx>, t: Approx| [x.n[0], x.n[1], t];
+    let zero = Approx::exact(0.0);
+    let ez = [zero, zero, Approx::exact(1.0)];
+    // cs[i][j] = sign of n_i x n_j = det(rows (n_i, 0), (n_j, 0), (0, 0, 1)).
+    let mut cs = [[Sign::Zero; 8]; 8];
+    let mut spans_plane = false;
+    let mut antiparallel = [(0usize, 0usize); 28];
+    let mut npairs = 0;
+    for i in 0..k {
+        for j in i + 1..k {
+            if ns[i].line == ns[j].line {
+                continue; // the same normal twice: cs stays zero, no triple uses both
+            }
+            let s = match det3_static(&row(&ns[i], zero), &row(&ns[j], zero), &ez) {
+                Some(s) => s,
+                // Exact data (integer coordinates) decide a zero in the tracking filter.
+                None => det2(&ns[i].n[0], &ns[i].n[1], &ns[j].n[0], &ns[j].n[1]).sign()?,
+            };
+            if s.is_zero() {
+                let dot = ns[i].n[0].mul(ns[j].n[0]).add(ns[i].n[1].mul(ns[j].n[1]));
+                if dot.sign()? == Sign::Negative {
+                    antiparallel[npairs] = (i, j);
+                    npairs += 1;
+                }
+                continue;
+            }
+            spans_plane = true;
+            cs[i][j] = s;
+            cs[j][i] = s.flip();
+        }
+    }
+    if !spans_plane {
+        return Some(false);
+    }
+    let mut covered = 0u32;
+    let (mut l_neg, mut l_pos, mut h_pos) = (false, false, false);
+    let has_edge = ns.iter().any(|x| x.edge);
+    for &(i, j) in &antiparallel[..npairs] {
+        // n_j = -c n_i: weights |n_j|, |n_i| read off a nonzero coordinate.
+        let c = if ns[i].n[0].sign()? == Sign::Zero { 1 } else { 0 };
+        let abs = |x: Approx| if x.v < 0.0 { x.neg() } else { x };
+        let (wi, wj) = (abs(ns[j].n[c]), abs(ns[i].n[c]));
+        covered |= 1 << i | 1 << j;
+        match wi.mul(ns[i].lo).add(wj.mul(ns[j].lo)).sign()? {
+            Sign::Negative => l_neg = true,
+            Sign::Positive => l_pos = true,
+            Sign::Zero => {}
+        }
+        if wi.mul(ns[i].hi).add(wj.mul(ns[j].hi)).sign()? == Sign::Positive {
+            h_pos = true;
+        }
+    }
+    for i in 0..k {
+        for j in i + 1..k {
+            for l in j + 1..k {
+                let s = cs[j][l];
+                if s.is_zero() || cs[l][i] != s || cs[i][j] != s {
+                    continue;
+                }
+                covered |= 1 << i | 1 << j | 1 << l;
+                // sum r lo with r = s (n_j x n_l, n_l x n_i, n_i x n_j) is s det(n, lo rows).
+                let lsign = det3_static(&row(&ns[i], ns[i].lo), &row(&ns[j], ns[j].lo), &row(&ns[l], ns[l].lo))?.times(s);
+                match lsign {
+                    Sign::Negative => l_neg = true,
+                    Sign::Positive => l_pos = true,
+                    Sign::Zero => {}
+                }
+                if has_edge && !h_pos {
+                    let hsign =
+                        det3_static(&row(&ns[i], ns[i].hi), &row(&ns[j], ns[j].hi), &row(&ns[l], ns[l].hi))?.times(s);
+                    h_pos = hsign == Sign::Positive;
+                }
+            }
+        }
+    }
+    if covered != (1u32 << k) - 1 {
+        return Some(false);
+    }
+    if has_edge {
+        return Some(l_neg && h_pos);
+    }
+    let _ = l_pos;
+    None // vertex-only: rank test in the general code
 }
 
 impl NormalTable<'_> {

@@ -60,31 +60,35 @@ fn pool(part: &Polygon) -> Vec<Feature> {
     p
 }
 
-/// All sorted multisets of `k` entries of the pool (distinct as multisets) whose first
-/// entry is `pool[first]`.
-fn multisets_from(pool: &[Feature], first: usize, k: usize, out: &mut Vec<Vec<Feature>>) {
-    fn rec(pool: &[Feature], start: usize, k: usize, cur: &mut Vec<Feature>, out: &mut Vec<Vec<Feature>>) {
-        if cur.len() == k {
-            out.push(cur.clone());
+/// Calls `f` on every sorted multiset of `k` entries of the pool (distinct as multisets)
+/// whose first entry is `pool[first]`, without allocating.
+fn for_each_multiset_from(pool: &[Feature], first: usize, k: usize, f: &mut dyn FnMut(&[Feature])) {
+    fn rec(pool: &[Feature], start: usize, k: usize, cur: &mut [Feature; 4], len: usize, f: &mut dyn FnMut(&[Feature])) {
+        if len == k {
+            f(&cur[..k]);
             return;
         }
         let mut last: Option<Feature> = None;
         for i in start..pool.len() {
-            // Skip a repeated pool entry unless it extends the multiset by the copy.
+            // A repeated pool entry only extends the multiset by the copy.
             if last == Some(pool[i]) {
                 continue;
             }
             last = Some(pool[i]);
-            cur.push(pool[i]);
-            rec(pool, i + 1, k, cur, out);
-            cur.pop();
+            cur[len] = pool[i];
+            rec(pool, i + 1, k, cur, len + 1, f);
         }
     }
     if first > 0 && pool[first - 1] == pool[first] {
         return; // the copy as a first entry repeats the original's multisets
     }
-    let mut cur = vec![pool[first]];
-    rec(pool, first + 1, k, &mut cur, out);
+    let mut cur = [pool[first]; 4];
+    rec(pool, first + 1, k, &mut cur, 1, f);
+}
+
+#[cfg(test)]
+fn multisets_from(pool: &[Feature], first: usize, k: usize, out: &mut Vec<Vec<Feature>>) {
+    for_each_multiset_from(pool, first, k, &mut |ms| out.push(ms.to_vec()));
 }
 
 /// Proper sub-multisets (size >= 2) of a sorted multiset.
@@ -127,17 +131,15 @@ pub fn enumerate_form_polygon(
             let found: Vec<(Vec<(Vec<Feature>, bool)>, u64)> = group
                 .par_iter()
                 .map(|&first| {
-                    let mut cands = Vec::new();
-                    multisets_from(&pool, first, k, &mut cands);
-                    let n = cands.len() as u64;
-                    let hits: Vec<(Vec<Feature>, bool)> = cands
-                        .into_iter()
-                        .filter(|ms| table.admits(ms))
-                        .map(|ms| {
-                            let redundant = proper_subs(&ms).iter().any(|s| admitted.contains(s));
-                            (ms, redundant)
-                        })
-                        .collect();
+                    let mut n = 0u64;
+                    let mut hits: Vec<(Vec<Feature>, bool)> = Vec::new();
+                    for_each_multiset_from(&pool, first, k, &mut |ms| {
+                        n += 1;
+                        if table.admits(ms) {
+                            let redundant = k > 2 && proper_subs(ms).iter().any(|s| admitted.contains(s));
+                            hits.push((ms.to_vec(), redundant));
+                        }
+                    });
                     (hits, n)
                 })
                 .collect();
