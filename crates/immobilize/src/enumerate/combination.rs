@@ -437,8 +437,15 @@ impl NormalTable<'_> {
                 consider(ra.iter().zip(&mu0).map(|(x, y)| x + eps * y).collect());
             }
             for rb in &rays[a + 1..] {
-                for s in [0.25, 1.0, 4.0] {
-                    consider(ra.iter().zip(rb).zip(&mu0).map(|((x, y), z)| x + s * y + 0.05 * z).collect());
+                // theta = 1/2 where -L = H along ra + s rb; and a geometric sweep of s,
+                // since the admissible s can be any interval (the lemma's).
+                let (la, ha, lb, hb) = (lo(ra), hi(ra), lo(rb), hi(rb));
+                let centre = -(la + ha) / (lb + hb);
+                let sweep = (-12..=12).map(|k| 2f64.powi(k));
+                for s in std::iter::once(centre).chain(sweep) {
+                    if s.is_finite() && s > 0.0 {
+                        consider(ra.iter().zip(rb).zip(&mu0).map(|((x, y), z)| x + s * y + 0.01 * z).collect());
+                    }
                 }
             }
         }

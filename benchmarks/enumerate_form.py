@@ -1,0 +1,116 @@
+"""Form-closure enumeration: time against n, per candidate and per record.
+
+Usage::
+
+    .venv/bin/python benchmarks/enumerate_form.py [--quick] [--out benchmarks/results/enumerate_form.json]
+
+For rectilinear combs and random star-shaped polygons of growing size, times
+``Polygon.count`` (every candidate decided, no witnesses), ``Polygon.write_grasps`` to a
+file (witnesses and JSONL records), and, for comparison, the cost of only writing the
+same number of records. The current engine decides every candidate multiset (the
+candidate loop of ``enumerate/form_polygon.rs``), so these numbers are also the
+baseline that the output-sensitive algorithms are measured against. Recorded, never
+asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from immobilize import Polygon
+
+HERE = Path(__file__).resolve().parent
+
+
+def comb(teeth: int) -> Polygon:
+    w = 2 * teeth - 1
+    v = [(0, 0), (w, 0), (w, 3)]
+    for k in range(teeth - 1):
+        x = w - 2 * k - 1
+        v += [(x, 3), (x, 1), (x - 1, 1), (x - 1, 3)]
+    v.append((0, 3))
+    return Polygon(np.array(v, dtype=float))
+
+
+def star(n: int, seed: int = 1) -> Polygon:
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+    r = rng.uniform(1, 3, n)
+    return Polygon(np.c_[r * np.cos(ang), r * np.sin(ang)])
+
+
+def candidates(part: Polygon) -> int:
+    e, m = part.n, len(part.concave_vertices)
+    from math import comb as C
+    total = 0
+    for k in range(2, 5):
+        for d in range(k // 2 + 1):
+            for s in range(k - 2 * d + 1):
+                v = k - 2 * d - s
+                total += C(e, d) * C(e - d, s) * C(m, v)
+    return total
+
+
+def write_only(records: int, path: Path) -> float:
+    line = ('{"kind": "form", "features": ["e0", "e5", "e9", "e12"], "fingers": 4, "redundant": false, '
+            '"witness": [{"feature": "e0", "t": 0.4166666666666667}, {"feature": "e5", "t": 0.4166666666666667}, '
+            '{"feature": "e9", "t": 0.4166666666666667}, {"feature": "e12", "t": 0.4166666666666667}]}\n')
+    t0 = time.perf_counter()
+    with open(path, "w") as f:
+        chunk = line * 1000
+        for _ in range(records // 1000):
+            f.write(chunk)
+        f.write(line * (records % 1000))
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes only")
+    ap.add_argument("--out", default=str(HERE / "results" / "enumerate_form.json"))
+    args = ap.parse_args()
+    sizes = {"comb": [5, 10, 20] if args.quick else [5, 10, 20, 30],
+             "star": [20, 40] if args.quick else [20, 40, 60, 80]}
+    rows = []
+    tmp = Path(tempfile.mkdtemp())
+    for family, ns in sizes.items():
+        for size in ns:
+            part = comb(size) if family == "comb" else star(size)
+            cand = candidates(part)
+            t0 = time.perf_counter()
+            counts = part.count("form")["form"]
+            t_count = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            written = part.write_grasps(tmp / "g.jsonl")
+            t_write = time.perf_counter() - t0
+            t_plain = write_only(written, tmp / "plain.jsonl")
+            row = {"family": family, "n_edges": part.n, "concave": int(len(part.concave_vertices)),
+                   "rectilinear": bool(part.is_rectilinear), "candidates": cand,
+                   "records": written, "counts": counts,
+                   "count_seconds": round(t_count, 4), "enumerate_seconds": round(t_write, 4),
+                   "ns_per_candidate": round(1e9 * t_count / cand, 1),
+                   "us_per_record": round(1e6 * t_write / max(written, 1), 3),
+                   "write_only_us_per_record": round(1e6 * t_plain / max(written, 1), 3)}
+            rows.append(row)
+            print(f"{family:5s} n={part.n:4d} m={row['concave']:3d} candidates={cand:>12,d} "
+                  f"records={written:>9,d} count {t_count:8.3f}s ({row['ns_per_candidate']:6.1f} ns/cand) "
+                  f"enumerate {t_write:8.3f}s ({row['us_per_record']:.2f} us/rec, "
+                  f"write only {row['write_only_us_per_record']:.2f})", flush=True)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    meta = {"command": "python benchmarks/enumerate_form.py" + (" --quick" if args.quick else ""),
+            "cpus": os.cpu_count(), "python": platform.python_version(), "date": time.strftime("%Y-%m-%d")}
+    out.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n")
+    print(f"recorded in {out}")
+
+
+if __name__ == "__main__":
+    main()
