@@ -24,25 +24,16 @@ import numpy as np
 
 from immobilize import Polygon
 
+import sys
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from parts import comb, star  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 ARCHIVE = HERE.parent.parent / "shared" / "parts" / "interesting-polygon-archive"
 
 
-def star(n: int, rng: np.random.Generator) -> Polygon:
-    ang = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
-    r = rng.uniform(1.0, 3.0, n)
-    return Polygon(np.c_[r * np.cos(ang), r * np.sin(ang)])
 
 
-def comb(teeth: int) -> Polygon:
-    """A rectilinear integer comb: parallel edges and collinear runs everywhere."""
-    w = 2 * teeth - 1
-    v = [(0, 0), (w, 0), (w, 3)]
-    for k in range(teeth - 1):
-        x = w - 2 * k - 1
-        v += [(x, 3), (x, 1), (x - 1, 1), (x - 1, 3)]
-    v.append((0, 3))
-    return Polygon([[float(a), float(b)] for a, b in v])
 
 
 def timed(fn, repeat: int = 3) -> float:
@@ -85,7 +76,7 @@ def bench_part(name: str, part: Polygon, grasps: int, rng: np.random.Generator,
         rows.append({"part": name, "n": n, "fingers": "1 vertex + 3 edge", "what": "form", "grasps": grasps,
                      "seconds": round(secs, 4), "grasps_per_second": round(grasps / secs)})
     # The per-grasp Python loop, on a sample.
-    sample = 5000
+    sample = min(5000, grasps)
     fingers = [[f"e{features[g, j]}:{float(t[g, j])!r}" for j in range(4)] for g in range(sample)]
     secs = timed(lambda: [part.check(f) for f in fingers], repeat=1)
     rows.append({"part": name, "n": n, "fingers": "4 edge", "what": "python loop over Polygon.check",

@@ -27,24 +27,15 @@ import numpy as np
 
 from immobilize import Polygon
 
+import sys
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from parts import comb, star  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 
 
-def comb(teeth: int) -> Polygon:
-    w = 2 * teeth - 1
-    v = [(0, 0), (w, 0), (w, 3)]
-    for k in range(teeth - 1):
-        x = w - 2 * k - 1
-        v += [(x, 3), (x, 1), (x - 1, 1), (x - 1, 3)]
-    v.append((0, 3))
-    return Polygon(np.array(v, dtype=float))
 
 
-def star(n: int, seed: int = 1) -> Polygon:
-    rng = np.random.default_rng(seed)
-    ang = np.sort(rng.uniform(0, 2 * np.pi, n))
-    r = rng.uniform(1, 3, n)
-    return Polygon(np.c_[r * np.cos(ang), r * np.sin(ang)])
 
 
 def candidates(part: Polygon) -> int:
