@@ -108,3 +108,23 @@ def test_cli_unknown_kind_is_a_clear_error():
     r = _run("enumerate", "examples/bracket.json", "--kind", "force")
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1 and "force" in r.stderr
+
+
+def test_rectilinear_four_edge_counts_come_from_the_products():
+    """Rectilinear parts count their four-edge grasps from class sizes (section 3.3.1);
+    the count must equal the records the products enumerate and the reference's."""
+    from reference.polygons import comb, histogram, polyomino
+    import random
+    rng = random.Random(5)
+    parts = [comb(rng, teeth=t, saw=False) for t in (3, 5)]
+    parts += [histogram(rng, k=k) for k in (3, 5, 7)] + [polyomino(rng, cells=c) for c in (6, 9, 12)]
+    parts = [P for P in parts if len(P) <= 22 and Polygon(P).is_rectilinear]
+    assert len(parts) >= 4
+    for P in parts:
+        part = Polygon(P)
+        grasps = part.enumerate("form")
+        four_edge = sum(1 for g in grasps if g["fingers"] == 4 and not g["is_vertex"][:4].any())
+        assert part.count("form")["form"].get("4e", 0) == four_edge
+        ref = sum(1 for ms, red, _ in FormReference(P).enumerate(4, False, False)
+                  if len(ms) == 4 and all(f[0] == "e" for f in ms))
+        assert four_edge == ref

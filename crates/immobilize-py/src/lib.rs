@@ -15,7 +15,7 @@ use immobilize::closure::{check_batch, check_grasp, BatchOptions, BatchResult, C
 
 /// Grasps per GIL-free stretch of a batch check.
 const BATCH_CHUNK: usize = 1 << 16;
-use immobilize::enumerate::{combination_type, enumerate_form_polygon, FormGrasp, FormOptions};
+use immobilize::enumerate::{count_form_polygon, enumerate_form_polygon, FormGrasp, FormOptions};
 use immobilize::io::{RecordFormat, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
 use immobilize::part::{Feature, Finger, FingerError, Orientation, Polygon as EnginePolygon};
@@ -355,22 +355,7 @@ impl Polygon {
     /// Counts of form-closure combinations per combination type (no witnesses built).
     #[pyo3(signature = (include_redundant=false, max_fingers=4))]
     fn count_form<'py>(&self, py: Python<'py>, include_redundant: bool, max_fingers: usize) -> PyResult<Bound<'py, PyDict>> {
-        let opts = FormOptions { max_fingers, include_redundant, witnesses: false };
-        let mut counts: std::collections::BTreeMap<String, u64> = Default::default();
-        py.detach(|| {
-            in_fork_safe_pool(|| {
-                enumerate_form_polygon(
-                    &self.inner,
-                    opts,
-                    |g| {
-                        *counts.entry(combination_type(&g.features)).or_default() += 1;
-                        Ok(())
-                    },
-                    |_, _| true,
-                )
-            })
-        })
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let counts = py.detach(|| in_fork_safe_pool(|| count_form_polygon(&self.inner, include_redundant, max_fingers)));
         let d = PyDict::new(py);
         for (k, v) in counts {
             d.set_item(k, v)?;

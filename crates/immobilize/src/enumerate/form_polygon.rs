@@ -12,14 +12,22 @@
 //! (and the rectilinear routines of section 3.3) replace it type by type, and it stays
 //! as the baseline they are measured against.
 //!
+//! **Rectilinear polygons** get their four-edge grasps from the sorted-list products of
+//! section 3.3.1 ([`super::form_rectilinear`]), chosen automatically: counted from class
+//! sizes in O(n log n) and enumerated in time proportional to the output.
+//!
 //! Output order is deterministic: by number of fingers, then lexicographically by the
-//! sorted features (edges before vertices, by index).
+//! sorted features (edges before vertices, by index); for rectilinear polygons the
+//! four-edge grasps come first among the four-finger ones, in product order.
 
 use std::collections::HashSet;
 
 use rayon::prelude::*;
 
+use std::collections::BTreeMap;
+
 use super::combination::NormalTable;
+use super::form_rectilinear::{count_rectilinear_four_edges, enumerate_rectilinear_four_edges, RectClasses};
 use crate::part::{Feature, Finger, Polygon};
 
 /// One reported combination.
@@ -113,10 +121,48 @@ fn proper_subs(ms: &[Feature]) -> Vec<Vec<Feature>> {
 pub fn enumerate_form_polygon(
     part: &Polygon,
     opts: FormOptions,
+    emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
+    progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<()> {
+    run(part, opts, false, emit, progress)
+}
+
+/// Counts per combination type (see [`combination_type`]), without witnesses; four-edge
+/// grasps of rectilinear polygons are counted from class sizes, not enumerated.
+pub fn count_form_polygon(part: &Polygon, include_redundant: bool, max_fingers: usize) -> BTreeMap<String, u64> {
+    let opts = FormOptions { max_fingers, include_redundant, witnesses: false };
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    let _ = run(
+        part,
+        opts,
+        true,
+        |g| {
+            *counts.entry(combination_type(&g.features)).or_default() += 1;
+            Ok(())
+        },
+        |_, _| true,
+    );
+    if max_fingers >= 4 {
+        if let Some(c) = RectClasses::new(part) {
+            let k = count_rectilinear_four_edges(&c);
+            if k > 0 {
+                counts.insert("4e".to_string(), k);
+            }
+        }
+    }
+    counts
+}
+
+fn run(
+    part: &Polygon,
+    opts: FormOptions,
+    counting: bool,
     mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
     let table = NormalTable::new(part);
+    // Rectilinear parts: four-edge grasps come from the sorted-list products.
+    let rect = if opts.max_fingers >= 4 { RectClasses::new(part) } else { None };
     let pool = pool(part);
     let max = opts.max_fingers.min(4);
     // Admitted multisets of fewer than `max` fingers, to decide redundancy.
@@ -124,6 +170,11 @@ pub fn enumerate_form_polygon(
     let total: u64 = (2..=max).map(|k| count_multisets(&pool, k)).sum();
     let mut done = 0u64;
     for k in 2..=max {
+        if k == 4 && !counting {
+            if let Some(c) = &rect {
+                enumerate_rectilinear_four_edges(part, c, &table, opts.witnesses, &mut emit)?;
+            }
+        }
         // Chunks by first entry keep memory to one chunk's output and the order fixed.
         let chunk = 8usize;
         let firsts: Vec<usize> = (0..pool.len()).collect();
@@ -135,6 +186,9 @@ pub fn enumerate_form_polygon(
                     let mut hits: Vec<(Vec<Feature>, bool)> = Vec::new();
                     for_each_multiset_from(&pool, first, k, &mut |ms| {
                         n += 1;
+                        if k == 4 && rect.is_some() && ms.iter().all(|f| matches!(f, Feature::Edge(_))) {
+                            return;
+                        }
                         if table.admits(ms) {
                             let redundant = k > 2 && proper_subs(ms).iter().any(|s| admitted.contains(s));
                             hits.push((ms.to_vec(), redundant));
