@@ -180,7 +180,7 @@ def _progress_bar():
     def report(done: int, total: int) -> None:
         frac = done / total if total else 1.0
         bar = "#" * int(30 * frac)
-        click.echo(f"\rcandidates {done:,}/{total:,} [{bar:<30}] {100 * frac:5.1f}%",
+        click.echo(f"\renumerating [{bar:<30}] {100 * frac:5.1f}%",
                    err=True, nl=False)
     return report
 

@@ -368,7 +368,7 @@ class Polygon:
             Output file; standard output when omitted.
         format : {"jsonl", "csv"}
         progress : callable, optional
-            Called as ``progress(done, total)`` (candidates decided) between chunks.
+            Called as ``progress(done, total)`` (work units) between chunks.
 
         Returns
         -------

@@ -69,34 +69,83 @@ fn pool(part: &Polygon) -> Vec<Feature> {
 }
 
 /// Calls `f` on every sorted multiset of `k` entries of the pool (distinct as multisets)
-/// whose first entry is `pool[first]`, without allocating.
-fn for_each_multiset_from(pool: &[Feature], first: usize, k: usize, f: &mut dyn FnMut(&[Feature])) {
-    fn rec(pool: &[Feature], start: usize, k: usize, cur: &mut [Feature; 4], len: usize, f: &mut dyn FnMut(&[Feature])) {
-        if len == k {
-            f(&cur[..k]);
+/// whose first entry is `pool[first]`, without allocating. With `classes` (rectilinear
+/// parts: a bitmask of the normal directions E, W, N, S each entry supplies), only
+/// multisets that supply all four are produced, and subtrees that cannot are cut: a
+/// combination missing a direction cannot span the plane of forces.
+fn for_each_multiset_from(
+    pool: &[Feature],
+    classes: Option<&[u8]>,
+    first: usize,
+    k: usize,
+    f: &mut dyn FnMut(&[Feature]),
+) {
+    struct Walk<'a> {
+        pool: &'a [Feature],
+        classes: Option<&'a [u8]>,
+        k: usize,
+    }
+    fn rec(w: &Walk<'_>, start: usize, cur: &mut [Feature; 4], len: usize, mask: u8, f: &mut dyn FnMut(&[Feature])) {
+        if len == w.k {
+            if w.classes.map_or(true, |_| mask == 0b1111) {
+                f(&cur[..w.k]);
+            }
             return;
         }
+        if w.classes.is_some() && (0b1111 & !mask).count_ones() as usize > 2 * (w.k - len) {
+            return; // each further finger supplies at most two directions
+        }
         let mut last: Option<Feature> = None;
-        for i in start..pool.len() {
+        for i in start..w.pool.len() {
             // A repeated pool entry only extends the multiset by the copy.
-            if last == Some(pool[i]) {
+            if last == Some(w.pool[i]) {
                 continue;
             }
-            last = Some(pool[i]);
-            cur[len] = pool[i];
-            rec(pool, i + 1, k, cur, len + 1, f);
+            last = Some(w.pool[i]);
+            cur[len] = w.pool[i];
+            let m = mask | w.classes.map_or(0, |c| c[i]);
+            rec(w, i + 1, cur, len + 1, m, f);
         }
     }
     if first > 0 && pool[first - 1] == pool[first] {
         return; // the copy as a first entry repeats the original's multisets
     }
+    let walk = Walk { pool, classes, k };
     let mut cur = [pool[first]; 4];
-    rec(pool, first + 1, k, &mut cur, 1, f);
+    rec(&walk, first + 1, &mut cur, 1, classes.map_or(0, |c| c[first]), f);
+}
+
+/// The normal directions each pool entry supplies (E = 1, W = 2, N = 4, S = 8), for a
+/// rectilinear part.
+fn direction_classes(part: &Polygon, pool: &[Feature]) -> Option<Vec<u8>> {
+    if !part.is_rectilinear() {
+        return None;
+    }
+    let sigma = part.sigma();
+    let edge_class = |i: usize| -> u8 {
+        let (a, b) = part.edge(i);
+        if a[0] == b[0] {
+            if sigma * (a[1] - b[1]) > 0.0 { 1 } else { 2 }
+        } else if sigma * (b[0] - a[0]) > 0.0 {
+            4
+        } else {
+            8
+        }
+    };
+    let n = part.len();
+    Some(
+        pool.iter()
+            .map(|f| match *f {
+                Feature::Edge(i) => edge_class(i),
+                Feature::Vertex(v) => edge_class((v + n - 1) % n) | edge_class(v),
+            })
+            .collect(),
+    )
 }
 
 #[cfg(test)]
 fn multisets_from(pool: &[Feature], first: usize, k: usize, out: &mut Vec<Vec<Feature>>) {
-    for_each_multiset_from(pool, first, k, &mut |ms| out.push(ms.to_vec()));
+    for_each_multiset_from(pool, None, first, k, &mut |ms| out.push(ms.to_vec()));
 }
 
 /// Proper sub-multisets (size >= 2) of a sorted multiset.
@@ -116,8 +165,9 @@ fn proper_subs(ms: &[Feature]) -> Vec<Vec<Feature>> {
 }
 
 /// Runs the enumeration, calling `emit` for each reported combination in order, and
-/// `progress` with (done, total) candidate counts between chunks; `progress` returning
-/// false stops the run with an `Interrupted` error.
+/// `progress` with (done, total) work units between chunks (a unit is the candidates of
+/// one first feature at one size); `progress` returning false stops the run with an
+/// `Interrupted` error.
 pub fn enumerate_form_polygon(
     part: &Polygon,
     opts: FormOptions,
@@ -164,10 +214,11 @@ fn run(
     // Rectilinear parts: four-edge grasps come from the sorted-list products.
     let rect = if opts.max_fingers >= 4 { RectClasses::new(part) } else { None };
     let pool = pool(part);
+    let classes = direction_classes(part, &pool);
     let max = opts.max_fingers.min(4);
     // Admitted multisets of fewer than `max` fingers, to decide redundancy.
     let mut admitted: HashSet<Vec<Feature>> = HashSet::new();
-    let total: u64 = (2..=max).map(|k| count_multisets(&pool, k)).sum();
+    let total: u64 = (max.saturating_sub(1) * pool.len()) as u64;
     let mut done = 0u64;
     for k in 2..=max {
         if k == 4 && !counting {
@@ -179,13 +230,11 @@ fn run(
         let chunk = 8usize;
         let firsts: Vec<usize> = (0..pool.len()).collect();
         for group in firsts.chunks(chunk) {
-            let found: Vec<(Vec<(Vec<Feature>, bool)>, u64)> = group
+            let found: Vec<Vec<(Vec<Feature>, bool)>> = group
                 .par_iter()
                 .map(|&first| {
-                    let mut n = 0u64;
                     let mut hits: Vec<(Vec<Feature>, bool)> = Vec::new();
-                    for_each_multiset_from(&pool, first, k, &mut |ms| {
-                        n += 1;
+                    for_each_multiset_from(&pool, classes.as_deref(), first, k, &mut |ms| {
                         if k == 4 && rect.is_some() && ms.iter().all(|f| matches!(f, Feature::Edge(_))) {
                             return;
                         }
@@ -194,11 +243,11 @@ fn run(
                             hits.push((ms.to_vec(), redundant));
                         }
                     });
-                    (hits, n)
+                    hits
                 })
                 .collect();
-            for (hits, n) in found {
-                done += n;
+            for hits in found {
+                done += 1;
                 for (ms, redundant) in hits {
                     if k < max {
                         admitted.insert(ms.clone());
@@ -218,6 +267,7 @@ fn run(
     Ok(())
 }
 
+#[cfg(test)]
 fn count_multisets(pool: &[Feature], k: usize) -> u64 {
     // Multisets of size k from e edges (multiplicity <= 2) and m vertices (<= 1).
     let e = pool.iter().filter(|f| matches!(f, Feature::Edge(_))).count() as u64 / 2;
