@@ -68,7 +68,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="small sizes only")
     ap.add_argument("--out", default=str(HERE / "results" / "enumerate_form.json"))
     args = ap.parse_args()
-    sizes = {"comb": [5, 10, 20] if args.quick else [5, 10, 20, 30],
+    sizes = {"comb": [5, 10, 20] if args.quick else [5, 10, 20, 40, 60, 100],
              "star": [20, 40] if args.quick else [20, 40, 60, 80]}
     rows = []
     tmp = Path(tempfile.mkdtemp())
