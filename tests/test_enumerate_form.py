@@ -128,3 +128,22 @@ def test_rectilinear_four_edge_counts_come_from_the_products():
         ref = sum(1 for ms, red, _ in FormReference(P).enumerate(4, False, False)
                   if len(ms) == 4 and all(f[0] == "e" for f in ms))
         assert four_edge == ref
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_fast_routines_equal_the_candidate_loop_on_larger_parts(seed):
+    """The triple and product routines against the plain loop, beyond the reference's
+    size: random stars (edge triples), a comb and a polyomino (rectilinear products)."""
+    import random
+    from reference.polygons import comb, polyomino, star
+    rng = random.Random(seed)
+    parts = [star(rng, n=28), comb(rng, teeth=7, saw=False), polyomino(rng, cells=14)]
+    for P in parts:
+        part = Polygon(P)
+        fast = part.count("form", include_redundant=True)
+        loop = part.count("form", include_redundant=True, algorithm="loop")
+        assert fast == loop, (len(P), fast, loop)
+        a = {tuple(Polygon.feature_names(r)) for r in part.enumerate("form")}
+        b = {tuple(Polygon.feature_names(r)) for r in part.enumerate("form", algorithm="loop")}
+        assert a == b
+        assert sum(fast["form"].values()) > 0

@@ -297,7 +297,7 @@ class Polygon:
     # ------------------------------------------------------------------ enumeration
 
     def enumerate(self, kind: str = "form", *, include_redundant: bool = False,
-                  max_fingers: int = 4) -> np.ndarray:
+                  max_fingers: int = 4, algorithm: str = "auto") -> np.ndarray:
         """Every minimal combination of fingers that can immobilize the part.
 
         Parameters
@@ -309,6 +309,10 @@ class Polygon:
             Also return combinations of which a proper sub-multiset already holds.
         max_fingers : int
             At most 4.
+        algorithm : {"auto", "loop"}
+            ``"auto"`` picks the fastest exact routine per combination type;
+            ``"loop"`` decides every candidate multiset (the brute-force baseline, for
+            comparisons).
 
         Returns
         -------
@@ -331,14 +335,15 @@ class Polygon:
         (5, ['e0', 'e5', 'v3'])
         """
         _check_kind(kind)
-        raw = self._core.enumerate_form(include_redundant, _max_fingers(max_fingers), True)
+        raw = self._core.enumerate_form(include_redundant, _max_fingers(max_fingers), True,
+                                        _fast(algorithm))
         out = np.zeros(len(raw["fingers"]), dtype=GRASP_DTYPE)
         for name in ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded"):
             out[name] = raw[name]
         return out
 
     def count(self, kind: str = "form", *, include_redundant: bool = False,
-              max_fingers: int = 4) -> dict:
+              max_fingers: int = 4, algorithm: str = "auto") -> dict:
         """Number of combinations per combination type, without building witnesses.
 
         Returns
@@ -353,7 +358,8 @@ class Polygon:
         {'form': {'1v+2e': 1, '4e': 4}}
         """
         _check_kind(kind)
-        return {"form": dict(self._core.count_form(include_redundant, _max_fingers(max_fingers)))}
+        return {"form": dict(self._core.count_form(include_redundant, _max_fingers(max_fingers),
+                                                   _fast(algorithm)))}
 
     def write_grasps(self, path=None, *, kind: str = "form", format: str = "jsonl",
                      include_redundant: bool = False, max_fingers: int = 4,
@@ -471,6 +477,13 @@ def _check_kind(kind: str) -> None:
         raise InvalidGraspError(
             f"kind {kind!r}: only 'form' enumeration is available so far "
             "(force and second-order enumeration are being built)", kind="bad-kind")
+
+
+def _fast(algorithm: str) -> bool:
+    if algorithm not in ("auto", "loop"):
+        raise InvalidGraspError(f"algorithm {algorithm!r}: expected 'auto' or 'loop'",
+                                kind="bad-algorithm")
+    return algorithm == "auto"
 
 
 def _max_fingers(k) -> int:

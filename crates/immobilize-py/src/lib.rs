@@ -300,15 +300,16 @@ impl Polygon {
 
     /// Every minimal (or, with `include_redundant`, every) form-closure combination of at
     /// most `max_fingers` fingers, as flat arrays (see docs/binding-contract.md).
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true))]
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true))]
     fn enumerate_form<'py>(
         &self,
         py: Python<'py>,
         include_redundant: bool,
         max_fingers: usize,
         witnesses: bool,
+        fast_routines: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = FormOptions { max_fingers, include_redundant, witnesses };
+        let opts = FormOptions { max_fingers, include_redundant, witnesses, fast_routines };
         let mut rows: Vec<FormGrasp> = Vec::new();
         py.detach(|| {
             in_fork_safe_pool(|| enumerate_form_polygon(&self.inner, opts, |g| Ok(rows.push(g)), |_, _| true))
@@ -353,9 +354,16 @@ impl Polygon {
     }
 
     /// Counts of form-closure combinations per combination type (no witnesses built).
-    #[pyo3(signature = (include_redundant=false, max_fingers=4))]
-    fn count_form<'py>(&self, py: Python<'py>, include_redundant: bool, max_fingers: usize) -> PyResult<Bound<'py, PyDict>> {
-        let counts = py.detach(|| in_fork_safe_pool(|| count_form_polygon(&self.inner, include_redundant, max_fingers)));
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true))]
+    fn count_form<'py>(
+        &self,
+        py: Python<'py>,
+        include_redundant: bool,
+        max_fingers: usize,
+        fast_routines: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let opts = FormOptions { max_fingers, include_redundant, witnesses: false, fast_routines };
+        let counts = py.detach(|| in_fork_safe_pool(|| count_form_polygon(&self.inner, opts)));
         let d = PyDict::new(py);
         for (k, v) in counts {
             d.set_item(k, v)?;
@@ -384,7 +392,7 @@ impl Polygon {
             })?),
             None => Box::new(std::io::stdout()),
         };
-        let opts = FormOptions { max_fingers, include_redundant, witnesses: true };
+        let opts = FormOptions { max_fingers, include_redundant, witnesses: true, fast_routines: true };
         let result = py.detach(|| -> std::io::Result<u64> {
             let mut w = RecordWriter::new(sink, fmt)?;
             in_fork_safe_pool(|| {

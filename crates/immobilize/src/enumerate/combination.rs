@@ -260,6 +260,58 @@ impl<'a> NormalTable<'a> {
     }
 }
 
+/// What a triple of edges is to the criterion: a circuit of the normals (positively
+/// spanning, no two parallel), and then whether `L < 0` and whether `H > 0`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TripleInfo {
+    pub circuit: bool,
+    pub neg: bool,
+    pub pos: bool,
+}
+
+impl NormalTable<'_> {
+    /// [`TripleInfo`] of three distinct edges, exactly.
+    pub fn edge_triple(&self, a: usize, b: usize, c: usize) -> TripleInfo {
+        let ns = [self.edges[a], self.edges[b], self.edges[c]];
+        if let Some(t) = triple_info(&ns) {
+            return t;
+        }
+        let ex = normals::<Dyadic>(self.part, &[Feature::Edge(a), Feature::Edge(b), Feature::Edge(c)]);
+        triple_info(&ex).expect("the exact kernel always decides")
+    }
+
+    /// Exactly: do two distinct edges have antiparallel normals?
+    pub fn antiparallel_edges(&self, a: usize, b: usize) -> bool {
+        let f = |ns: &[Normal<Approx>]| -> Option<bool> {
+            let c = det2(&ns[0].n[0], &ns[0].n[1], &ns[1].n[0], &ns[1].n[1]).sign()?;
+            if !c.is_zero() {
+                return Some(false);
+            }
+            let dot = ns[0].n[0].mul(ns[1].n[0]).add(ns[0].n[1].mul(ns[1].n[1]));
+            Some(dot.sign()? == Sign::Negative)
+        };
+        if let Some(v) = f(&[self.edges[a], self.edges[b]]) {
+            return v;
+        }
+        let ex = normals::<Dyadic>(self.part, &[Feature::Edge(a), Feature::Edge(b)]);
+        let c = det2(&ex[0].n[0], &ex[0].n[1], &ex[1].n[0], &ex[1].n[1]).sign();
+        let dot = ex[0].n[0].mul(&ex[1].n[0]).add(&ex[0].n[1].mul(&ex[1].n[1]));
+        c.is_zero() && dot.sign() == Sign::Negative
+    }
+}
+
+fn triple_info<R: Ring>(ns: &[Normal<R>]) -> Option<TripleInfo> {
+    let cross = |i: usize, j: usize| det2(&ns[i].n[0], &ns[i].n[1], &ns[j].n[0], &ns[j].n[1]);
+    let s = cross(1, 2).certain_sign()?;
+    if s.is_zero() || cross(2, 0).certain_sign()? != s || cross(0, 1).certain_sign()? != s {
+        return Some(TripleInfo::default());
+    }
+    let row = |x: &Normal<R>, t: &R| [x.n[0].clone(), x.n[1].clone(), t.clone()];
+    let l = det3(&row(&ns[0], &ns[0].lo), &row(&ns[1], &ns[1].lo), &row(&ns[2], &ns[2].lo)).certain_sign()?.times(s);
+    let h = det3(&row(&ns[0], &ns[0].hi), &row(&ns[1], &ns[1].hi), &row(&ns[2], &ns[2].hi)).certain_sign()?.times(s);
+    Some(TripleInfo { circuit: true, neg: l == Sign::Negative, pos: h == Sign::Positive })
+}
+
 /// [`decide`] without allocation, on static error bounds: the candidate loop's hot path.
 /// `None` when a bound is inconclusive or an antiparallel pair needs the general code.
 fn decide_static(ns: &[Normal<Approx>]) -> Option<bool> {

@@ -16,9 +16,14 @@
 //! section 3.3.1 ([`super::form_rectilinear`]), chosen automatically: counted from class
 //! sizes in O(n log n) and enumerated in time proportional to the output.
 //!
+//! **Other parts without antiparallel edges** (and up to 640 edges) get their four-edge
+//! grasps from the edge triples ([`super::form_four_edges`]): O(n^3) triple tests, then
+//! time proportional to the output.
+//!
 //! Output order is deterministic: by number of fingers, then lexicographically by the
-//! sorted features (edges before vertices, by index); for rectilinear polygons the
-//! four-edge grasps come first among the four-finger ones, in product order.
+//! sorted features (edges before vertices, by index), except that where one of the two
+//! routines above applies, the four-edge grasps come first among the four-finger ones,
+//! in the order that routine produces them.
 
 use std::collections::HashSet;
 
@@ -27,6 +32,7 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 
 use super::combination::NormalTable;
+use super::form_four_edges::{count_four_edges, enumerate_four_edges, EdgeTriples};
 use super::form_rectilinear::{count_rectilinear_four_edges, enumerate_rectilinear_four_edges, RectClasses};
 use crate::part::{Feature, Finger, Polygon};
 
@@ -47,11 +53,14 @@ pub struct FormOptions {
     pub include_redundant: bool,
     /// Build witnesses (counting does not need them).
     pub witnesses: bool,
+    /// `false` forces the plain candidate loop for every type: the brute-force baseline
+    /// the faster routines are measured and tested against.
+    pub fast_routines: bool,
 }
 
 impl Default for FormOptions {
     fn default() -> Self {
-        FormOptions { max_fingers: 4, include_redundant: false, witnesses: true }
+        FormOptions { max_fingers: 4, include_redundant: false, witnesses: true, fast_routines: true }
     }
 }
 
@@ -179,8 +188,9 @@ pub fn enumerate_form_polygon(
 
 /// Counts per combination type (see [`combination_type`]), without witnesses; four-edge
 /// grasps of rectilinear polygons are counted from class sizes, not enumerated.
-pub fn count_form_polygon(part: &Polygon, include_redundant: bool, max_fingers: usize) -> BTreeMap<String, u64> {
-    let opts = FormOptions { max_fingers, include_redundant, witnesses: false };
+pub fn count_form_polygon(part: &Polygon, opts: FormOptions) -> BTreeMap<String, u64> {
+    let opts = FormOptions { witnesses: false, ..opts };
+    let max_fingers = opts.max_fingers;
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     let _ = run(
         part,
@@ -192,11 +202,20 @@ pub fn count_form_polygon(part: &Polygon, include_redundant: bool, max_fingers: 
         },
         |_, _| true,
     );
-    if max_fingers >= 4 {
-        if let Some(c) = RectClasses::new(part) {
-            let k = count_rectilinear_four_edges(&c);
+    if max_fingers >= 4 && opts.fast_routines {
+        let mut put = |key: &str, k: u64| {
             if k > 0 {
-                counts.insert("4e".to_string(), k);
+                counts.insert(key.to_string(), k);
+            }
+        };
+        if let Some(c) = RectClasses::new(part) {
+            put("4e", count_rectilinear_four_edges(&c));
+        } else {
+            let table = NormalTable::new(part);
+            if let Some(tri) = EdgeTriples::new(&table, part.len()) {
+                let (distinct, doubled) = count_four_edges(&tri, &table);
+                put("4e", distinct);
+                put("4e(1x2)", doubled);
             }
         }
     }
@@ -212,9 +231,20 @@ fn run(
 ) -> std::io::Result<()> {
     let table = NormalTable::new(part);
     // Rectilinear parts: four-edge grasps come from the sorted-list products.
-    let rect = if opts.max_fingers >= 4 { RectClasses::new(part) } else { None };
+    let fast = opts.fast_routines && opts.max_fingers >= 4;
+    let rect = if fast { RectClasses::new(part) } else { None };
+    // Other parts without antiparallel edges: four-edge grasps from the edge triples
+    // (not built when only counting: the caller counts them separately).
+    let triples = if fast && rect.is_none() && !counting {
+        EdgeTriples::new(&table, part.len())
+    } else {
+        None
+    };
+    let four_edges_elsewhere = rect.is_some()
+        || triples.is_some()
+        || (counting && fast && EdgeTriples::applicable(&table, part.len()));
     let pool = pool(part);
-    let classes = direction_classes(part, &pool);
+    let classes = if opts.fast_routines { direction_classes(part, &pool) } else { None };
     let max = opts.max_fingers.min(4);
     // Admitted multisets of fewer than `max` fingers, to decide redundancy.
     let mut admitted: HashSet<Vec<Feature>> = HashSet::new();
@@ -224,6 +254,9 @@ fn run(
         if k == 4 && !counting {
             if let Some(c) = &rect {
                 enumerate_rectilinear_four_edges(part, c, &table, opts.witnesses, &mut emit)?;
+            }
+            if let Some(t) = &triples {
+                enumerate_four_edges(t, &table, opts.witnesses, &mut emit)?;
             }
         }
         // Chunks by first entry keep memory to one chunk's output and the order fixed.
@@ -235,7 +268,7 @@ fn run(
                 .map(|&first| {
                     let mut hits: Vec<(Vec<Feature>, bool)> = Vec::new();
                     for_each_multiset_from(&pool, classes.as_deref(), first, k, &mut |ms| {
-                        if k == 4 && rect.is_some() && ms.iter().all(|f| matches!(f, Feature::Edge(_))) {
+                        if k == 4 && four_edges_elsewhere && ms.iter().all(|f| matches!(f, Feature::Edge(_))) {
                             return;
                         }
                         if table.admits(ms) {

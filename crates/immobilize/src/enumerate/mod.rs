@@ -5,6 +5,7 @@
 //! immobilizes the part, with a witness placement: [`combination`].
 
 pub mod combination;
+pub mod form_four_edges;
 pub mod form_polygon;
 pub mod form_rectilinear;
 
