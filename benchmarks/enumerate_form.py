@@ -29,7 +29,7 @@ from immobilize import Polygon
 
 import sys
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from parts import comb, star  # noqa: E402
+from parts import comb, convex, star  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 
@@ -69,12 +69,15 @@ def main() -> None:
     ap.add_argument("--out", default=str(HERE / "results" / "enumerate_form.json"))
     args = ap.parse_args()
     sizes = {"comb": [5, 10, 20] if args.quick else [5, 10, 20, 40, 60, 100],
-             "star": [20, 40] if args.quick else [20, 40, 60, 80]}
+             "star": [20, 40] if args.quick else [20, 40, 60, 80],
+             "convex": [50, 100] if args.quick else [50, 100, 200]}
+    # The plain candidate loop too, where it finishes in reasonable time.
+    loop_up_to = {"comb": 80, "star": 60, "convex": 200}
     rows = []
     tmp = Path(tempfile.mkdtemp())
     for family, ns in sizes.items():
         for size in ns:
-            part = comb(size) if family == "comb" else star(size)
+            part = {"comb": comb, "star": star, "convex": convex}[family](size)
             cand = candidates(part)
             t0 = time.perf_counter()
             counts = part.count("form")["form"]
@@ -83,18 +86,26 @@ def main() -> None:
             written = part.write_grasps(tmp / "g.jsonl")
             t_write = time.perf_counter() - t0
             t_plain = write_only(written, tmp / "plain.jsonl")
+            t_loop = None
+            if part.n <= loop_up_to[family]:
+                t0 = time.perf_counter()
+                assert part.count("form", algorithm="loop")["form"] == counts
+                t_loop = time.perf_counter() - t0
             row = {"family": family, "n_edges": part.n, "concave": int(len(part.concave_vertices)),
                    "rectilinear": bool(part.is_rectilinear), "candidates": cand,
                    "records": written, "counts": counts,
                    "count_seconds": round(t_count, 4), "enumerate_seconds": round(t_write, 4),
                    "ns_per_candidate": round(1e9 * t_count / cand, 1),
                    "us_per_record": round(1e6 * t_write / max(written, 1), 3),
-                   "write_only_us_per_record": round(1e6 * t_plain / max(written, 1), 3)}
+                   "write_only_us_per_record": round(1e6 * t_plain / max(written, 1), 3),
+                   "loop_count_seconds": None if t_loop is None else round(t_loop, 4),
+                   "count_speedup_over_loop": None if t_loop is None else round(t_loop / t_count, 1)}
             rows.append(row)
             print(f"{family:5s} n={part.n:4d} m={row['concave']:3d} candidates={cand:>12,d} "
                   f"records={written:>9,d} count {t_count:8.3f}s ({row['ns_per_candidate']:6.1f} ns/cand) "
                   f"enumerate {t_write:8.3f}s ({row['us_per_record']:.2f} us/rec, "
-                  f"write only {row['write_only_us_per_record']:.2f})", flush=True)
+                  f"write only {row['write_only_us_per_record']:.2f})"
+                  + ("" if t_loop is None else f" loop {t_loop:.3f}s -> {t_loop / t_count:.1f}x"), flush=True)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"command": "python benchmarks/enumerate_form.py" + (" --quick" if args.quick else ""),

@@ -24,3 +24,10 @@ def star(n: int, rng: np.random.Generator | int = 1) -> Polygon:
     ang = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
     r = rng.uniform(1.0, 3.0, n)
     return Polygon(np.c_[r * np.cos(ang), r * np.sin(ang)])
+
+
+def convex(n: int, seed: int = 2) -> Polygon:
+    """A random convex n-gon (on an ellipse): no concave vertex, four-edge grasps only."""
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
+    return Polygon(np.c_[1.5 * np.cos(ang), np.sin(ang)])
