@@ -337,7 +337,7 @@ impl Polygon {
             for (j, f) in row.witness.iter().enumerate() {
                 if let Finger::Edge { t: tp, .. } = f {
                     t[r * 4 + j] = tp.value();
-                    if ExactParam::from_f64(tp.value()).map_or(true, |d| d != *tp) {
+                    if !tp.is_double() {
                         rounded[r] = true;
                     }
                 }

@@ -354,7 +354,7 @@ fn decide_static(ns: &[Normal<Approx>]) -> Option<bool> {
         return Some(false);
     }
     let mut covered = 0u32;
-    let (mut l_neg, mut l_pos, mut h_pos) = (false, false, false);
+    let (mut l_neg, mut h_pos) = (false, false);
     let has_edge = ns.iter().any(|x| x.edge);
     for &(i, j) in &antiparallel[..npairs] {
         // n_j = -c n_i: weights |n_j|, |n_i| read off a nonzero coordinate.
@@ -362,10 +362,8 @@ fn decide_static(ns: &[Normal<Approx>]) -> Option<bool> {
         let abs = |x: Approx| if x.v < 0.0 { x.neg() } else { x };
         let (wi, wj) = (abs(ns[j].n[c]), abs(ns[i].n[c]));
         covered |= 1 << i | 1 << j;
-        match wi.mul(ns[i].lo).add(wj.mul(ns[j].lo)).sign()? {
-            Sign::Negative => l_neg = true,
-            Sign::Positive => l_pos = true,
-            Sign::Zero => {}
+        if wi.mul(ns[i].lo).add(wj.mul(ns[j].lo)).sign()? == Sign::Negative {
+            l_neg = true;
         }
         if wi.mul(ns[i].hi).add(wj.mul(ns[j].hi)).sign()? == Sign::Positive {
             h_pos = true;
@@ -381,10 +379,8 @@ fn decide_static(ns: &[Normal<Approx>]) -> Option<bool> {
                 covered |= 1 << i | 1 << j | 1 << l;
                 // sum r lo with r = s (n_j x n_l, n_l x n_i, n_i x n_j) is s det(n, lo rows).
                 let lsign = det3_static(&row(&ns[i], ns[i].lo), &row(&ns[j], ns[j].lo), &row(&ns[l], ns[l].lo))?.times(s);
-                match lsign {
-                    Sign::Negative => l_neg = true,
-                    Sign::Positive => l_pos = true,
-                    Sign::Zero => {}
+                if lsign == Sign::Negative {
+                    l_neg = true;
                 }
                 if has_edge && !h_pos {
                     let hsign =
@@ -400,7 +396,6 @@ fn decide_static(ns: &[Normal<Approx>]) -> Option<bool> {
     if has_edge {
         return Some(l_neg && h_pos);
     }
-    let _ = l_pos;
     None // vertex-only: rank test in the general code
 }
 

@@ -253,7 +253,7 @@ fn run(
     for k in 2..=max {
         if k == 4 && !counting {
             if let Some(c) = &rect {
-                enumerate_rectilinear_four_edges(part, c, &table, opts.witnesses, &mut emit)?;
+                enumerate_rectilinear_four_edges(c, &table, opts.witnesses, &mut emit)?;
             }
             if let Some(t) = &triples {
                 enumerate_four_edges(t, &table, opts.witnesses, &mut emit)?;

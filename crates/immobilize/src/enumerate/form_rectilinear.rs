@@ -107,7 +107,6 @@ fn pair_lists(ps: &[Span], qs: &[Span]) -> [Vec<(usize, usize)>; 3] {
 
 /// Emits every four-edge form-closure grasp (sorted features, witness), in product order.
 pub fn enumerate_rectilinear_four_edges(
-    part: &Polygon,
     c: &RectClasses,
     table: &NormalTable<'_>,
     witnesses: bool,
@@ -118,7 +117,6 @@ pub fn enumerate_rectilinear_four_edges(
     let all: Vec<&(usize, usize)> = u11.iter().chain(&u10).chain(&u01).collect();
     let with_d: Vec<&(usize, usize)> = u11.iter().chain(&u01).collect();
     let with_c: Vec<&(usize, usize)> = u11.iter().chain(&u10).collect();
-    let _ = part;
     for (ew, ns) in [(&t11, &all), (&t10, &with_d), (&t01, &with_c)] {
         for &(e, w) in ew.iter() {
             for &&(n, s) in ns.iter() {

@@ -75,7 +75,7 @@ impl<W: Write> RecordWriter<W> {
                         Finger::Vertex { vertex } => write!(o, "{{\"feature\": \"v{vertex}\"}}")?,
                         Finger::Edge { edge, t } => {
                             write!(o, "{{\"feature\": \"e{edge}\", \"t\": {}", num(t.value()))?;
-                            if ExactText::needs(t) {
+                            if !t.is_double() {
                                 write!(o, ", \"t_exact\": \"{}\"", t.to_fraction_string())?;
                             }
                             o.write_all(b"}")?;
@@ -100,7 +100,7 @@ impl<W: Write> RecordWriter<W> {
                     match f {
                         Finger::Vertex { vertex } => write!(o, "v{vertex}")?,
                         Finger::Edge { edge, t } => {
-                            if ExactText::needs(t) {
+                            if !t.is_double() {
                                 write!(o, "e{edge}:{}", t.to_fraction_string())?
                             } else {
                                 write!(o, "e{edge}:{}", num(t.value()))?
@@ -116,14 +116,5 @@ impl<W: Write> RecordWriter<W> {
     pub fn finish(mut self) -> io::Result<u64> {
         self.out.flush()?;
         Ok(self.written)
-    }
-}
-
-/// Whether a parameter needs its exact fraction written (it is not a double).
-struct ExactText;
-
-impl ExactText {
-    fn needs(t: &crate::kernel::ExactParam) -> bool {
-        crate::kernel::ExactParam::from_f64(t.value()).map_or(true, |d| d != *t)
     }
 }

@@ -78,6 +78,11 @@ impl ExactParam {
         }
     }
 
+    /// Is the parameter exactly a double (so its decimal text reads back exactly)?
+    pub fn is_double(&self) -> bool {
+        matches!(self.repr, Repr::Double(_))
+    }
+
     /// The nearest double (for reporting and constructions).
     pub fn value(&self) -> f64 {
         match &self.repr {
