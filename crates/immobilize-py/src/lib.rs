@@ -6,7 +6,7 @@ mod errors;
 use std::sync::OnceLock;
 
 use num_bigint::BigInt;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -47,7 +47,8 @@ struct Polygon {
 
 fn param(py: Python<'_>, num: BigInt, den: BigInt, finger: usize, edge: usize) -> PyResult<ExactParam> {
     let text = format!("{num}/{den}");
-    ExactParam::from_ratio(num, den).map_err(|_| grasp_error(py, &FingerError::TOutOfRange { finger, edge, t: text }, None))
+    ExactParam::from_ratio(num, den)
+        .map_err(|_| grasp_error(py, &FingerError::TOutOfRange { finger, edge, t: text }, None))
 }
 
 fn parse_fingers(py: Python<'_>, fingers: &Bound<'_, PyAny>) -> PyResult<Vec<Finger>> {
@@ -174,9 +175,8 @@ impl Polygon {
         let fs = parse_fingers(py, fingers)?;
         let mu = parse_mu(py, mu)?;
         let opts = CheckOptions { second_order, margin, certificates: true };
-        let v = py
-            .detach(|| check_grasp(&self.inner, &fs, mu.as_ref(), opts))
-            .map_err(|e| grasp_error(py, &e, None))?;
+        let v =
+            py.detach(|| check_grasp(&self.inner, &fs, mu.as_ref(), opts)).map_err(|e| grasp_error(py, &e, None))?;
         let d = PyDict::new(py);
         d.set_item("form_closure", v.form_closure)?;
         if let Some(fc) = v.force_closure {
@@ -309,7 +309,7 @@ impl Polygon {
         witnesses: bool,
         fast_routines: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = FormOptions { max_fingers, include_redundant, witnesses, fast_routines };
+        let opts = FormOptions { max_fingers, include_redundant, witnesses, fast_routines, bit_tables: true };
         let mut rows: Vec<FormGrasp> = Vec::new();
         py.detach(|| {
             in_fork_safe_pool(|| enumerate_form_polygon(&self.inner, opts, |g| Ok(rows.push(g)), |_, _| true))
@@ -362,7 +362,7 @@ impl Polygon {
         max_fingers: usize,
         fast_routines: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = FormOptions { max_fingers, include_redundant, witnesses: false, fast_routines };
+        let opts = FormOptions { max_fingers, include_redundant, witnesses: false, fast_routines, bit_tables: true };
         let counts = py.detach(|| in_fork_safe_pool(|| count_form_polygon(&self.inner, opts)));
         let d = PyDict::new(py);
         for (k, v) in counts {
@@ -387,21 +387,21 @@ impl Polygon {
         let fmt = RecordFormat::parse(format)
             .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))?;
         let sink: Box<dyn std::io::Write + Send> = match &path {
-            Some(p) => Box::new(std::fs::File::create(p).map_err(|e| {
-                pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display()))
-            })?),
+            Some(p) => Box::new(
+                std::fs::File::create(p)
+                    .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display())))?,
+            ),
             None => Box::new(std::io::stdout()),
         };
-        let opts = FormOptions { max_fingers, include_redundant, witnesses: true, fast_routines: true };
+        let opts =
+            FormOptions { max_fingers, include_redundant, witnesses: true, fast_routines: true, bit_tables: true };
         let result = py.detach(|| -> std::io::Result<u64> {
             let mut w = RecordWriter::new(sink, fmt)?;
             in_fork_safe_pool(|| {
                 enumerate_form_polygon(
                     &self.inner,
                     opts,
-                    |g| {
-                        w.form(&g)
-                    },
+                    |g| w.form(&g),
                     |done, total| {
                         Python::attach(|py| {
                             if py.check_signals().is_err() {
@@ -419,8 +419,12 @@ impl Polygon {
         });
         match result {
             Ok(n) => Ok(n),
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted")),
-            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(pyo3::exceptions::PyBrokenPipeError::new_err(e.to_string())),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {
+                Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+                Err(pyo3::exceptions::PyBrokenPipeError::new_err(e.to_string()))
+            }
             Err(e) => Err(pyo3::exceptions::PyOSError::new_err(e.to_string())),
         }
     }

@@ -20,8 +20,8 @@
 //! ```
 
 pub mod closure;
+pub mod enumerate;
+pub mod io;
 pub mod kernel;
 pub mod part;
 pub mod wrench;
-pub mod enumerate;
-pub mod io;

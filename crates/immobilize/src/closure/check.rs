@@ -138,5 +138,13 @@ pub fn check_valid_grasp(
         (Some(ok), Some(how))
     };
     let margin = if opts.margin && form_closure { Some(margin(part, fingers, &ws)) } else { None };
-    GraspVerdict { form_closure, form_certificate, force_closure, force_certificate, second_order, second_order_method, margin }
+    GraspVerdict {
+        form_closure,
+        form_certificate,
+        force_closure,
+        force_certificate,
+        second_order,
+        second_order_method,
+        margin,
+    }
 }

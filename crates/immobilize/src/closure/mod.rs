@@ -17,6 +17,8 @@ pub mod positive_span;
 pub mod second_order;
 
 pub use batch::{check_batch, BatchOptions, BatchResult};
-pub use check::{check_grasp, check_valid_grasp, validate_fingers, validate_mu, CheckOptions, GraspVerdict, MAX_FINGERS};
+pub use check::{
+    check_grasp, check_valid_grasp, validate_fingers, validate_mu, CheckOptions, GraspVerdict, MAX_FINGERS,
+};
 pub use positive_span::{positive_span, Separator};
 pub use second_order::{csu_condition, second_order_immobile, SecondOrderMethod};

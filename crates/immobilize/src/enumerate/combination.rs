@@ -300,6 +300,123 @@ impl NormalTable<'_> {
     }
 }
 
+impl NormalTable<'_> {
+    /// Exact sign of `n_i x n_j` for the inward normals of edges `i` and `j`.
+    pub fn normal_cross(&self, i: usize, j: usize) -> Sign {
+        let (a, b) = (&self.edges[i].n, &self.edges[j].n);
+        if let Some(s) = det2(&a[0], &a[1], &b[0], &b[1]).sign() {
+            return s;
+        }
+        let ex = normals::<Dyadic>(self.part, &[Feature::Edge(i), Feature::Edge(j)]);
+        det2(&ex[0].n[0], &ex[0].n[1], &ex[1].n[0], &ex[1].n[1]).sign()
+    }
+
+    /// Exactly: does the inward normal of edge `i` point into the half-turn `[0, pi)` of
+    /// angles (`y > 0`, or `y = 0` and `x > 0`)?
+    pub fn normal_upper(&self, i: usize) -> bool {
+        let n = &self.edges[i].n;
+        let (sx, sy) = match (n[0].sign(), n[1].sign()) {
+            (Some(x), Some(y)) => (x, y),
+            _ => {
+                let ex = normals::<Dyadic>(self.part, &[Feature::Edge(i)]);
+                (ex[0].n[0].sign(), ex[0].n[1].sign())
+            }
+        };
+        sy == Sign::Positive || (sy == Sign::Zero && sx == Sign::Positive)
+    }
+}
+
+/// One force direction of the part, as the bit tables of [`super::form_walk`] index it:
+/// the normal of an edge with its torque interval, or one of the two normals of a
+/// concave vertex with its fixed torque.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Item {
+    Edge(usize),
+    /// Vertex `v`, the normal of edge `v - 1` (`0`) or of edge `v` (`1`).
+    Vertex(usize, u8),
+}
+
+/// Bits of [`NormalTable::item_pair`] and [`NormalTable::item_circuit`].
+pub const CIRCUIT: u8 = 1;
+pub const NEG: u8 = 2;
+pub const POS: u8 = 4;
+/// Of a pair: the two normals are not parallel.
+pub const NONPARALLEL: u8 = 8;
+/// Of a pair `(a, b)`: `n_a x n_b > 0`.
+pub const CROSS_POS: u8 = 16;
+
+impl NormalTable<'_> {
+    fn item_normal(&self, it: Item) -> Normal<Approx> {
+        match it {
+            Item::Edge(i) => self.edges[i],
+            Item::Vertex(v, k) => self.vertices[v][k as usize],
+        }
+    }
+
+    fn item_exact(&self, it: Item) -> Normal<Dyadic> {
+        match it {
+            Item::Edge(i) => normals::<Dyadic>(self.part, &[Feature::Edge(i)]).remove(0),
+            Item::Vertex(v, k) => normals::<Dyadic>(self.part, &[Feature::Vertex(v)]).remove(k as usize),
+        }
+    }
+
+    /// What two items are to the criterion, exactly: [`NONPARALLEL`], or an antiparallel
+    /// pair ([`CIRCUIT`]) with [`NEG`] when its `L < 0` and [`POS`] when its `H > 0`.
+    pub fn item_pair(&self, a: Item, b: Item) -> u8 {
+        let (x, y) = (self.item_normal(a), self.item_normal(b));
+        if x.line == y.line {
+            return 0;
+        }
+        if let Some(v) = pair_bits(&x, &y) {
+            return v;
+        }
+        pair_bits(&self.item_exact(a), &self.item_exact(b)).expect("the exact kernel always decides")
+    }
+}
+
+impl NormalTable<'_> {
+    /// The [`NEG`] and [`POS`] bits (with [`CIRCUIT`]) of three items already known to
+    /// be a circuit whose cross products `n_b x n_c`, ... all have sign `s`.
+    pub fn item_circuit(&self, a: Item, b: Item, c: Item, s: Sign) -> u8 {
+        let ns = [self.item_normal(a), self.item_normal(b), self.item_normal(c)];
+        let row = |x: &Normal<Approx>, t: Approx| [x.n[0], x.n[1], t];
+        let l = det3_static(&row(&ns[0], ns[0].lo), &row(&ns[1], ns[1].lo), &row(&ns[2], ns[2].lo));
+        let h = det3_static(&row(&ns[0], ns[0].hi), &row(&ns[1], ns[1].hi), &row(&ns[2], ns[2].hi));
+        let (l, h) = match (l, h) {
+            (Some(l), Some(h)) => (l, h),
+            _ => {
+                let ex = [self.item_exact(a), self.item_exact(b), self.item_exact(c)];
+                let r = |x: &Normal<Dyadic>, t: &Dyadic| [x.n[0].clone(), x.n[1].clone(), t.clone()];
+                (
+                    det3(&r(&ex[0], &ex[0].lo), &r(&ex[1], &ex[1].lo), &r(&ex[2], &ex[2].lo)).sign(),
+                    det3(&r(&ex[0], &ex[0].hi), &r(&ex[1], &ex[1].hi), &r(&ex[2], &ex[2].hi)).sign(),
+                )
+            }
+        };
+        CIRCUIT
+            | if l.times(s) == Sign::Negative { NEG } else { 0 }
+            | if h.times(s) == Sign::Positive { POS } else { 0 }
+    }
+}
+
+fn pair_bits<R: Ring>(x: &Normal<R>, y: &Normal<R>) -> Option<u8> {
+    let c = det2(&x.n[0], &x.n[1], &y.n[0], &y.n[1]).certain_sign()?;
+    if !c.is_zero() {
+        return Some(NONPARALLEL | if c == Sign::Positive { CROSS_POS } else { 0 });
+    }
+    let dot = x.n[0].mul(&y.n[0]).add(&x.n[1].mul(&y.n[1]));
+    if dot.certain_sign()? != Sign::Negative {
+        return Some(0);
+    }
+    // y = -c x: weights |y|, |x| along a nonzero coordinate.
+    let k = if x.n[0].certain_sign()?.is_zero() { 1 } else { 0 };
+    let abs = |v: &R| -> Option<R> { Some(if v.certain_sign()? == Sign::Negative { v.neg() } else { v.clone() }) };
+    let (wx, wy) = (abs(&y.n[k])?, abs(&x.n[k])?);
+    let l = wx.mul(&x.lo).add(&wy.mul(&y.lo)).certain_sign()?;
+    let h = wx.mul(&x.hi).add(&wy.mul(&y.hi)).certain_sign()?;
+    Some(CIRCUIT | if l == Sign::Negative { NEG } else { 0 } | if h == Sign::Positive { POS } else { 0 })
+}
+
 fn triple_info<R: Ring>(ns: &[Normal<R>]) -> Option<TripleInfo> {
     let cross = |i: usize, j: usize| det2(&ns[i].n[0], &ns[i].n[1], &ns[j].n[0], &ns[j].n[1]);
     let s = cross(1, 2).certain_sign()?;
@@ -378,7 +495,8 @@ fn decide_static(ns: &[Normal<Approx>]) -> Option<bool> {
                 }
                 covered |= 1 << i | 1 << j | 1 << l;
                 // sum r lo with r = s (n_j x n_l, n_l x n_i, n_i x n_j) is s det(n, lo rows).
-                let lsign = det3_static(&row(&ns[i], ns[i].lo), &row(&ns[j], ns[j].lo), &row(&ns[l], ns[l].lo))?.times(s);
+                let lsign =
+                    det3_static(&row(&ns[i], ns[i].lo), &row(&ns[j], ns[j].lo), &row(&ns[l], ns[l].lo))?.times(s);
                 if lsign == Sign::Negative {
                     l_neg = true;
                 }
@@ -692,7 +810,10 @@ pub fn form_closure_witness(part: &Polygon, features: &[Feature]) -> Option<Vec<
                     // grows with t, else 1 - theta.
                     let th = &theta[idx];
                     let t = if sigma > 0.0 { th.clone() } else { BigRational::one() - th };
-                    Finger::Edge { edge: e, t: ExactParam::from_ratio(t.numer().clone(), t.denom().clone()).expect("finite") }
+                    Finger::Edge {
+                        edge: e,
+                        t: ExactParam::from_ratio(t.numer().clone(), t.denom().clone()).expect("finite"),
+                    }
                 }
             })
             .collect()

@@ -34,6 +34,7 @@ use std::collections::BTreeMap;
 use super::combination::NormalTable;
 use super::form_four_edges::{count_four_edges, enumerate_four_edges, EdgeTriples};
 use super::form_rectilinear::{count_rectilinear_four_edges, enumerate_rectilinear_four_edges, RectClasses};
+use super::form_walk::{add_extensions, key, plans, AngularIndex, ExtMap, Found, Hit, ItemTable, KeySet, Walker};
 use crate::part::{Feature, Finger, Polygon};
 
 /// One reported combination.
@@ -56,11 +57,15 @@ pub struct FormOptions {
     /// `false` forces the plain candidate loop for every type: the brute-force baseline
     /// the faster routines are measured and tested against.
     pub fast_routines: bool,
+    /// Decide the last feature of a candidate from precomputed circuit tables when the
+    /// part is small enough to hold them (`false` decides every candidate on its own;
+    /// the tests compare both).
+    pub bit_tables: bool,
 }
 
 impl Default for FormOptions {
     fn default() -> Self {
-        FormOptions { max_fingers: 4, include_redundant: false, witnesses: true, fast_routines: true }
+        FormOptions { max_fingers: 4, include_redundant: false, witnesses: true, fast_routines: true, bit_tables: true }
     }
 }
 
@@ -134,7 +139,11 @@ fn direction_classes(part: &Polygon, pool: &[Feature]) -> Option<Vec<u8>> {
     let edge_class = |i: usize| -> u8 {
         let (a, b) = part.edge(i);
         if a[0] == b[0] {
-            if sigma * (a[1] - b[1]) > 0.0 { 1 } else { 2 }
+            if sigma * (a[1] - b[1]) > 0.0 {
+                1
+            } else {
+                2
+            }
         } else if sigma * (b[0] - a[0]) > 0.0 {
             4
         } else {
@@ -183,7 +192,7 @@ pub fn enumerate_form_polygon(
     emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
     progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
-    run(part, opts, false, emit, progress)
+    run(part, opts, false, None, emit, progress)
 }
 
 /// Counts per combination type (see [`combination_type`]), without witnesses; four-edge
@@ -191,17 +200,20 @@ pub fn enumerate_form_polygon(
 pub fn count_form_polygon(part: &Polygon, opts: FormOptions) -> BTreeMap<String, u64> {
     let opts = FormOptions { witnesses: false, ..opts };
     let max_fingers = opts.max_fingers;
-    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    let counts = std::cell::RefCell::new(BTreeMap::<String, u64>::new());
+    let mut tally = |name: String, c: u64| *counts.borrow_mut().entry(name).or_default() += c;
     let _ = run(
         part,
         opts,
         true,
+        Some(&mut tally),
         |g| {
-            *counts.entry(combination_type(&g.features)).or_default() += 1;
+            *counts.borrow_mut().entry(combination_type(&g.features)).or_default() += 1;
             Ok(())
         },
         |_, _| true,
     );
+    let mut counts = counts.into_inner();
     if max_fingers >= 4 && opts.fast_routines {
         let mut put = |key: &str, k: u64| {
             if k > 0 {
@@ -226,6 +238,7 @@ fn run(
     part: &Polygon,
     opts: FormOptions,
     counting: bool,
+    tally: Option<&mut dyn FnMut(String, u64)>,
     mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
@@ -235,14 +248,12 @@ fn run(
     let rect = if fast { RectClasses::new(part) } else { None };
     // Other parts without antiparallel edges: four-edge grasps from the edge triples
     // (not built when only counting: the caller counts them separately).
-    let triples = if fast && rect.is_none() && !counting {
-        EdgeTriples::new(&table, part.len())
-    } else {
-        None
-    };
-    let four_edges_elsewhere = rect.is_some()
-        || triples.is_some()
-        || (counting && fast && EdgeTriples::applicable(&table, part.len()));
+    let triples = if fast && rect.is_none() && !counting { EdgeTriples::new(&table, part.len()) } else { None };
+    let four_edges_elsewhere =
+        rect.is_some() || triples.is_some() || (counting && fast && EdgeTriples::applicable(&table, part.len()));
+    if opts.fast_routines {
+        return run_walks(part, &table, opts, counting, four_edges_elsewhere, rect, triples, tally, emit, progress);
+    }
     let pool = pool(part);
     let classes = if opts.fast_routines { direction_classes(part, &pool) } else { None };
     let max = opts.max_fingers.min(4);
@@ -300,6 +311,103 @@ fn run(
     Ok(())
 }
 
+/// The output-sensitive path: the angular walks of [`super::form_walk`] for every type
+/// the sorted-list products and the edge triples do not cover.
+#[allow(clippy::too_many_arguments)]
+fn run_walks(
+    part: &Polygon,
+    table: &NormalTable<'_>,
+    opts: FormOptions,
+    counting: bool,
+    four_edges_elsewhere: bool,
+    rect: Option<RectClasses>,
+    triples: Option<EdgeTriples>,
+    mut tally: Option<&mut dyn FnMut(String, u64)>,
+    mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
+    mut progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<()> {
+    let idx = AngularIndex::new(part, table);
+    let items = if opts.bit_tables { ItemTable::new(part, table, &idx) } else { None };
+    let max = opts.max_fingers.min(4);
+    let mut admitted = KeySet::default();
+    let mut ext = ExtMap::default();
+    let plan_list: Vec<(usize, usize, usize)> = (2..=max)
+        .flat_map(|k| plans(k).iter().map(move |&(nv, ne)| (k, nv, ne)))
+        .filter(|&(_, nv, _)| !(nv == 0 && four_edges_elsewhere))
+        .collect();
+    let probe = Walker {
+        part,
+        table,
+        idx: &idx,
+        admitted: &admitted,
+        include_redundant: opts.include_redundant,
+        items: items.as_ref(),
+        ext: &ext,
+        count_only: false,
+    };
+    let total: u64 = plan_list.iter().map(|&(_, nv, ne)| probe.firsts(nv, ne) as u64).sum();
+    let mut done = 0u64;
+    for k in 2..=max {
+        if k == 4 && !counting {
+            if let Some(c) = &rect {
+                enumerate_rectilinear_four_edges(c, table, opts.witnesses, &mut emit)?;
+            }
+            if let Some(t) = &triples {
+                enumerate_four_edges(t, table, opts.witnesses, &mut emit)?;
+            }
+        }
+        let mut new_keys: Vec<u128> = Vec::new();
+        let mut new_ext: Vec<Hit> = Vec::new();
+        let count_only = k == max && tally.is_some();
+        for &(_, nv, ne) in plan_list.iter().filter(|p| p.0 == k) {
+            let walker = Walker {
+                part,
+                table,
+                idx: &idx,
+                admitted: &admitted,
+                include_redundant: opts.include_redundant,
+                items: items.as_ref(),
+                ext: &ext,
+                count_only,
+            };
+            let firsts: Vec<usize> = (0..walker.firsts(nv, ne)).collect();
+            for group in firsts.chunks(16) {
+                let found: Vec<Found> = group.par_iter().map(|&f| walker.run_first(nv, ne, f)).collect();
+                for f in found {
+                    done += 1;
+                    if let Some(t) = tally.as_mut() {
+                        for (d, &c) in f.counts.iter().enumerate() {
+                            if c > 0 {
+                                t(type_name(nv, ne, d), c);
+                            }
+                        }
+                    }
+                    for h in f.hits {
+                        let ms = h.features();
+                        if k < max && !h.redundant {
+                            new_keys.push(key(ms));
+                            new_ext.push(h);
+                        }
+                        if h.redundant && !opts.include_redundant {
+                            continue;
+                        }
+                        let witness = if opts.witnesses { table.witness(ms) } else { Vec::new() };
+                        emit(FormGrasp { features: ms.to_vec(), redundant: h.redundant, witness })?;
+                    }
+                }
+                if !progress(done, total) {
+                    return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted"));
+                }
+            }
+        }
+        for h in new_ext {
+            add_extensions(&mut ext, h.features());
+        }
+        admitted.extend(new_keys);
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 fn count_multisets(pool: &[Feature], k: usize) -> u64 {
     // Multisets of size k from e edges (multiplicity <= 2) and m vertices (<= 1).
@@ -320,6 +428,23 @@ fn count_multisets(pool: &[Feature], k: usize) -> u64 {
         }
     }
     total
+}
+
+/// The combination type of `nv` vertices and `ne` edges, `doubled` of them carrying two
+/// fingers.
+fn type_name(nv: usize, ne: usize, doubled: usize) -> String {
+    let mut f = Vec::new();
+    for i in 0..doubled {
+        f.push(Feature::Edge(i));
+        f.push(Feature::Edge(i));
+    }
+    for j in 0..ne - 2 * doubled {
+        f.push(Feature::Edge(doubled + j));
+    }
+    for v in 0..nv {
+        f.push(Feature::Vertex(v));
+    }
+    combination_type(&f)
 }
 
 /// The combination type of a sorted multiset, e.g. `"1v+2e"` or `"4e(1x2)"` (one edge
@@ -363,15 +488,82 @@ mod tests {
         }
     }
 
+    fn random_part(seed: u64, n: usize, quantized: bool) -> Polygon {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        loop {
+            let mut ang: Vec<f64> = (0..n)
+                .map(|_| {
+                    if quantized {
+                        (rng.gen_range(0..24) as f64) * std::f64::consts::PI / 12.0
+                    } else {
+                        rng.gen_range(0.0..std::f64::consts::TAU)
+                    }
+                })
+                .collect();
+            ang.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            ang.dedup();
+            let v: Vec<[f64; 2]> = ang
+                .iter()
+                .map(|&a| {
+                    if quantized {
+                        // Small integer grid: many parallel and antiparallel edges.
+                        let r = rng.gen_range(2..5) as f64;
+                        [(r * a.cos()).round(), (r * a.sin()).round()]
+                    } else {
+                        let r = rng.gen_range(1.0..3.0);
+                        [r * a.cos(), r * a.sin()]
+                    }
+                })
+                .collect();
+            if let Ok(p) = Polygon::new(v) {
+                return p;
+            }
+        }
+    }
+
+    fn listing(p: &Polygon, opts: FormOptions) -> Vec<(Vec<Feature>, bool)> {
+        let mut got = Vec::new();
+        enumerate_form_polygon(p, opts, |g| Ok(got.push((g.features, g.redundant))), |_, _| true).unwrap();
+        got.sort_by(|a, b| a.0.cmp(&b.0));
+        got
+    }
+
+    /// The angular walks, with and without the bit tables, against the candidate loop,
+    /// listed and counted, minimal and with redundant combinations.
+    #[test]
+    fn walks_equal_the_loop() {
+        let mut parts = Vec::new();
+        for seed in 0..12 {
+            parts.push(random_part(seed, 9 + seed as usize % 7, false));
+            parts.push(random_part(100 + seed, 10 + seed as usize % 6, true));
+        }
+        parts.push(Polygon::new(vec![[0., 0.], [3., 0.], [3., 1.], [1., 1.], [1., 3.], [0., 3.]]).unwrap());
+        for (i, p) in parts.iter().enumerate() {
+            for include_redundant in [false, true] {
+                let base = FormOptions { include_redundant, witnesses: false, ..FormOptions::default() };
+                let looped = FormOptions { fast_routines: false, ..base };
+                let untabled = FormOptions { bit_tables: false, ..base };
+                let want = listing(p, looped);
+                assert_eq!(listing(p, base), want, "part {i}, redundant {include_redundant}");
+                assert_eq!(listing(p, untabled), want, "part {i} without tables");
+                let c = count_form_polygon(p, looped);
+                assert_eq!(count_form_polygon(p, base), c, "part {i} counts");
+                assert_eq!(count_form_polygon(p, untabled), c, "part {i} counts without tables");
+                if i < 3 {
+                    assert!(!want.is_empty());
+                }
+            }
+        }
+    }
+
     #[test]
     fn l_shape_results() {
         let p = Polygon::new(vec![[0., 0.], [3., 0.], [3., 1.], [1., 1.], [1., 3.], [0., 3.]]).unwrap();
         let mut got = Vec::new();
         enumerate_form_polygon(&p, FormOptions::default(), |g| Ok(got.push(g)), |_, _| true).unwrap();
-        let names: Vec<String> = got
-            .iter()
-            .map(|g| g.features.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(","))
-            .collect();
+        let names: Vec<String> =
+            got.iter().map(|g| g.features.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(",")).collect();
         assert!(names.contains(&"e0,e5,v3".to_string()), "{names:?}");
         assert_eq!(got.len(), 5, "{names:?}");
     }

@@ -50,11 +50,19 @@ impl RectClasses {
             if a[0] == b[0] {
                 // vertical: inward normal sigma (-dy, 0)
                 let span = Span { lo: a[1].min(b[1]), hi: a[1].max(b[1]), edge: i };
-                if sigma * (a[1] - b[1]) > 0.0 { c.e.push(span) } else { c.w.push(span) }
+                if sigma * (a[1] - b[1]) > 0.0 {
+                    c.e.push(span)
+                } else {
+                    c.w.push(span)
+                }
             } else {
                 // horizontal: inward normal sigma (0, dx)
                 let span = Span { lo: a[0].min(b[0]), hi: a[0].max(b[0]), edge: i };
-                if sigma * (b[0] - a[0]) > 0.0 { c.n.push(span) } else { c.s.push(span) }
+                if sigma * (b[0] - a[0]) > 0.0 {
+                    c.n.push(span)
+                } else {
+                    c.s.push(span)
+                }
             }
         }
         Some(c)

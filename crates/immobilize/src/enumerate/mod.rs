@@ -8,6 +8,7 @@ pub mod combination;
 pub mod form_four_edges;
 pub mod form_polygon;
 pub mod form_rectilinear;
+pub mod form_walk;
 
 pub use combination::{admits_form_closure, form_closure_witness, validate_features, NormalTable};
 pub use form_polygon::{combination_type, count_form_polygon, enumerate_form_polygon, FormGrasp, FormOptions};

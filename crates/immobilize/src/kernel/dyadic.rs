@@ -36,11 +36,7 @@ impl Dyadic {
         let negative = bits >> 63 == 1;
         let biased = ((bits >> 52) & 0x7ff) as i64;
         let frac = bits & 0x000f_ffff_ffff_ffff;
-        let (m, e) = if biased == 0 {
-            (frac, -1074)
-        } else {
-            (frac | (1u64 << 52), biased - 1075)
-        };
+        let (m, e) = if biased == 0 { (frac, -1074) } else { (frac | (1u64 << 52), biased - 1075) };
         let mut d = Dyadic { mant: BigInt::from(m), exp: e };
         if negative {
             d.mant = -d.mant;

@@ -43,9 +43,7 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
         let vy = R::from_f64(c[1]).sub(&R::from_f64(a[1]));
         det2(&ux, &uy, &vx, &vy)
     }
-    eval::<Approx>(a, b, c)
-        .sign()
-        .unwrap_or_else(|| eval::<Dyadic>(a, b, c).sign())
+    eval::<Approx>(a, b, c).sign().unwrap_or_else(|| eval::<Dyadic>(a, b, c).sign())
 }
 
 /// Exact sign of the dot product `(b - a) . (c - b)` of two coordinate differences.
@@ -57,7 +55,5 @@ pub fn dot_diff_sign(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Sign {
         let vy = R::from_f64(c[1]).sub(&R::from_f64(b[1]));
         ux.mul(&vx).add(&uy.mul(&vy))
     }
-    eval::<Approx>(a, b, c)
-        .sign()
-        .unwrap_or_else(|| eval::<Dyadic>(a, b, c).sign())
+    eval::<Approx>(a, b, c).sign().unwrap_or_else(|| eval::<Dyadic>(a, b, c).sign())
 }

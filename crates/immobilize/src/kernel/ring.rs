@@ -81,11 +81,7 @@ pub fn det3<R: Ring>(a: &[R; 3], b: &[R; 3], c: &[R; 3]) -> R {
 
 /// Cross product a x b.
 pub fn cross3<R: Ring>(a: &[R; 3], b: &[R; 3]) -> [R; 3] {
-    [
-        det2(&a[1], &a[2], &b[1], &b[2]),
-        det2(&a[2], &a[0], &b[2], &b[0]),
-        det2(&a[0], &a[1], &b[0], &b[1]),
-    ]
+    [det2(&a[1], &a[2], &b[1], &b[2]), det2(&a[2], &a[0], &b[2], &b[0]), det2(&a[0], &a[1], &b[0], &b[1])]
 }
 
 /// Dot product a . b.

@@ -67,20 +67,17 @@ pub enum FingerError {
 impl std::fmt::Display for FingerError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            FingerError::MissingEdge { finger, edge, n } => write!(
-                f,
-                "finger {finger}: edge e{edge} does not exist (the part has {n} edges, e0 to e{})",
-                n - 1
-            ),
+            FingerError::MissingEdge { finger, edge, n } => {
+                write!(f, "finger {finger}: edge e{edge} does not exist (the part has {n} edges, e0 to e{})", n - 1)
+            }
             FingerError::MissingVertex { finger, vertex, n } => write!(
                 f,
                 "finger {finger}: vertex v{vertex} does not exist (the part has {n} vertices, v0 to v{})",
                 n - 1
             ),
-            FingerError::TOutOfRange { finger, edge, t } => write!(
-                f,
-                "finger {finger}: on edge e{edge}, t = {t} is outside the open interval (0, 1)"
-            ),
+            FingerError::TOutOfRange { finger, edge, t } => {
+                write!(f, "finger {finger}: on edge e{edge}, t = {t} is outside the open interval (0, 1)")
+            }
             FingerError::ConvexVertex { finger, vertex, straight } => write!(
                 f,
                 "finger {finger}: vertex v{vertex} is {}; only a concave vertex can carry a vertex finger",

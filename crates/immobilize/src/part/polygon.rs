@@ -5,7 +5,7 @@
 //! the orientation is a sign that flips the inward normals, so every index a user sees
 //! is the one in their file.
 
-use crate::kernel::{orient2d, dot_diff_sign, Approx, Dyadic, Ring, Sign};
+use crate::kernel::{dot_diff_sign, orient2d, Approx, Dyadic, Ring, Sign};
 
 /// Orientation of the vertex order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,11 +34,9 @@ impl std::fmt::Display for PolygonError {
             PolygonError::NonFinite { vertex } => {
                 write!(f, "vertex v{vertex} has a non-finite coordinate")
             }
-            PolygonError::RepeatedVertex { first, second, at } => write!(
-                f,
-                "vertices v{first} and v{second} are both at ({}, {})",
-                at[0], at[1]
-            ),
+            PolygonError::RepeatedVertex { first, second, at } => {
+                write!(f, "vertices v{first} and v{second} are both at ({}, {})", at[0], at[1])
+            }
             PolygonError::ZeroLengthEdge { edge } => {
                 write!(f, "edge e{edge} has zero length (its two vertices coincide)")
             }
@@ -172,10 +170,7 @@ impl Polygon {
 fn check_repeated(vertices: &[[f64; 2]]) -> Result<(), PolygonError> {
     let mut order: Vec<usize> = (0..vertices.len()).collect();
     order.sort_by(|&i, &j| {
-        vertices[i][0]
-            .total_cmp(&vertices[j][0])
-            .then(vertices[i][1].total_cmp(&vertices[j][1]))
-            .then(i.cmp(&j))
+        vertices[i][0].total_cmp(&vertices[j][0]).then(vertices[i][1].total_cmp(&vertices[j][1])).then(i.cmp(&j))
     });
     let mut found: Option<(usize, usize)> = None;
     for w in order.windows(2) {

@@ -200,4 +200,3 @@ impl WrenchSet {
         crate::kernel::dot3(&self.exact()[i], c).sign()
     }
 }
-

@@ -1,0 +1,1009 @@
+//! Candidate generation by angular ranges: the combination types that contain a concave
+//! vertex (and the four-edge types no faster routine covers) without visiting every
+//! multiset.
+//!
+//! A combination can only be in form closure if its force directions (the inward
+//! normals) positively span the plane, that is, if every circular gap between
+//! consecutive normals is shorter than a half-turn. Every normal of a polygon is the
+//! normal of one of its `n` edges (a concave vertex contributes the normals of its two
+//! edges), so one exact angular sort of the edges answers every question the walk asks:
+//!
+//! - the edges whose normal lies in the open half-turn after a given normal form one
+//!   contiguous range of the sorted order (`half`), and those in the open half-turn
+//!   before it another (`back`), found by binary search once per edge;
+//! - the fixed normals `F` of the vertices of a combination leave at most one gap of a
+//!   half-turn or more, from normal `s` counter-clockwise to normal `t`. Listed in the
+//!   sorted order that starts just after `s`, the edges of the combination that lie in
+//!   the gap must step from `s` to `t` with every step shorter than a half-turn. So the
+//!   next edge is confined to the range after the previous one (`half` of it), and the
+//!   last one needed to the range before `t` (`back` of `t`); once the chain reaches that
+//!   range the gap is closed and later edges are free;
+//! - when only vertices remain to be chosen, some remaining vertex must have a normal in
+//!   each of the two half-turns next to the gap, a range-maximum query over the sorted
+//!   order (`vmax`).
+//!
+//! Minimal combinations are found size by size: a prefix that already contains an
+//! admitted combination is cut (every completion is redundant), and a candidate with an
+//! admitted proper sub-multiset is redundant without any test, since form closure is
+//! monotone in the fingers. Only the remaining candidates go to the exact decision of
+//! [`super::combination`]. Every cut is a proof; the tests compare the result with the
+//! plain candidate loop and with the brute-force reference on every run.
+//!
+//! Order of the vertex-first walks: vertices in index order, then edges in the angular
+//! order that starts at the gap. A type with a single edge and three vertices is walked
+//! edge first, so that the vertex cuts apply.
+
+use std::collections::{HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+use super::combination::{Item, NormalTable, CIRCUIT, CROSS_POS, NEG, NONPARALLEL, POS};
+use crate::kernel::Sign;
+use crate::part::{Feature, Polygon};
+
+/// A minimal fast hash for packed multiset keys (the keys are not adversarial).
+#[derive(Default)]
+pub struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u64(&mut self, w: u64) {
+        self.0 = (self.0.rotate_left(5) ^ w).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+    fn write_u128(&mut self, w: u128) {
+        self.write_u64(w as u64);
+        self.write_u64((w >> 64) as u64);
+    }
+}
+
+/// Minimal admitted multisets of the sizes done so far, as packed keys.
+pub type KeySet = HashSet<u128, BuildHasherDefault<KeyHasher>>;
+
+/// For each minimal admitted multiset `M` and edge `z` in it: `key(M - z) -> z`. The
+/// edges that turn a prefix's sub-multiset into an admitted combination.
+pub type ExtMap = HashMap<u128, Vec<u32>, BuildHasherDefault<KeyHasher>>;
+
+/// Adds a minimal admitted multiset (sorted) to the extension map.
+pub fn add_extensions(ext: &mut ExtMap, ms: &[Feature]) {
+    for (i, &f) in ms.iter().enumerate() {
+        if let Feature::Edge(z) = f {
+            if i > 0 && ms[i - 1] == f {
+                continue;
+            }
+            let mut sub = [Feature::Edge(0); 4];
+            let mut l = 0;
+            for (j, &g) in ms.iter().enumerate() {
+                if j != i {
+                    sub[l] = g;
+                    l += 1;
+                }
+            }
+            ext.entry(key(&sub[..l])).or_default().push(z as u32);
+        }
+    }
+}
+
+/// What is known about a completed candidate when it reaches the leaf.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Leaf {
+    /// Nothing: decide it exactly.
+    Undecided,
+    /// Admitted and redundant.
+    Redundant,
+    /// Admitted and minimal.
+    Minimal,
+}
+
+/// Which last edges make a prefix's candidate redundant: those that complete a proper
+/// sub-multiset of the prefix to a minimal admitted combination (a prefix containing one
+/// itself makes every candidate redundant).
+struct Redundancy {
+    all: bool,
+    marks: [bool; ItemTable::MAX_ITEMS],
+}
+
+impl Redundancy {
+    fn new(w: &Walker<'_>, prefix: &[Feature], fr: &Frame, lo: usize, len: usize) -> Redundancy {
+        let mut r = Redundancy { all: false, marks: [false; ItemTable::MAX_ITEMS] };
+        if w.admitted.is_empty() {
+            return r;
+        }
+        let (p, k) = Walker::sorted(prefix);
+        let p = &p[..k];
+        if contains_admitted(p, w.admitted, true) {
+            r.all = true;
+            return r;
+        }
+        let full = (1u32 << k) - 1;
+        let mut sub = [Feature::Edge(0); 4];
+        for mask in 1..full {
+            let mut l = 0;
+            for (i, &f) in p.iter().enumerate() {
+                if mask >> i & 1 == 1 {
+                    sub[l] = f;
+                    l += 1;
+                }
+            }
+            if let Some(zs) = w.ext.get(&key(&sub[..l])) {
+                for &z in zs {
+                    let rot = w.idx.rot(fr, z as usize);
+                    if rot >= lo && rot < lo + len {
+                        r.marks[rot - lo] = true;
+                    }
+                }
+            }
+        }
+        r
+    }
+
+    fn state(&self, j: usize) -> Leaf {
+        if self.all || self.marks[j] {
+            Leaf::Redundant
+        } else {
+            Leaf::Minimal
+        }
+    }
+}
+
+fn code(f: Feature) -> u128 {
+    match f {
+        Feature::Edge(i) => 2 * i as u128 + 1,
+        Feature::Vertex(v) => 2 * v as u128 + 2,
+    }
+}
+
+/// The key of a sorted multiset (at most four features).
+pub fn key(sorted: &[Feature]) -> u128 {
+    sorted.iter().fold(0u128, |acc, &f| acc << 32 | code(f))
+}
+
+fn wrenches(f: Feature) -> usize {
+    match f {
+        Feature::Edge(_) => 1,
+        Feature::Vertex(_) => 2,
+    }
+}
+
+/// Does the sorted multiset contain one of `set` (itself included when `include_self`)?
+/// Only sub-multisets of at least two features and four wrenches can be admitted.
+pub fn contains_admitted(sorted: &[Feature], set: &KeySet, include_self: bool) -> bool {
+    if set.is_empty() {
+        return false;
+    }
+    let k = sorted.len();
+    let full = (1u32 << k) - 1;
+    let mut sub = [Feature::Edge(0); 4];
+    for mask in 1..=full {
+        if (mask == full && !include_self) || mask.count_ones() < 2 {
+            continue;
+        }
+        let mut len = 0;
+        let mut w = 0;
+        for (i, &f) in sorted.iter().enumerate() {
+            if mask >> i & 1 == 1 {
+                sub[len] = f;
+                len += 1;
+                w += wrenches(f);
+            }
+        }
+        if w >= 4 && set.contains(&key(&sub[..len])) {
+            return true;
+        }
+    }
+    false
+}
+
+/// Range maximum over a circular array (sparse table).
+struct RangeMax {
+    t: Vec<Vec<u32>>,
+}
+
+impl RangeMax {
+    fn new(a: Vec<u32>) -> RangeMax {
+        let n = a.len();
+        let mut t = vec![a];
+        let mut w = 1;
+        while 2 * w <= n {
+            let prev = t.last().unwrap();
+            let next: Vec<u32> = (0..=n - 2 * w).map(|i| prev[i].max(prev[i + w])).collect();
+            t.push(next);
+            w *= 2;
+        }
+        RangeMax { t }
+    }
+
+    fn linear(&self, lo: usize, hi: usize) -> u32 {
+        if lo >= hi {
+            return 0;
+        }
+        let k = (usize::BITS - 1 - (hi - lo).leading_zeros()) as usize;
+        self.t[k][lo].max(self.t[k][hi - (1 << k)])
+    }
+
+    fn circular(&self, start: usize, len: usize) -> u32 {
+        let n = self.t[0].len();
+        if len >= n {
+            return self.linear(0, n);
+        }
+        let s = start % n;
+        if s + len <= n {
+            self.linear(s, s + len)
+        } else {
+            self.linear(s, n).max(self.linear(0, s + len - n))
+        }
+    }
+}
+
+/// The fixed normals' largest gap.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Gap {
+    /// The normals positively span the plane.
+    Spans,
+    /// One gap of at least a half-turn, counter-clockwise from the normal of edge `s` to
+    /// that of edge `t` (`s == t`: a single direction, the whole turn).
+    One { s: usize, t: usize },
+    /// Two opposite directions only: two gaps of exactly a half-turn.
+    Two,
+}
+
+/// Edges sorted by the angle of their inward normals (exactly), ties by index.
+pub struct AngularIndex {
+    n: usize,
+    /// Sorted position -> edge, and edge -> sorted position.
+    pub order: Vec<usize>,
+    pub rank: Vec<usize>,
+    /// By sorted position: first position of its class of equal directions, and its size.
+    cstart: Vec<usize>,
+    clen: Vec<usize>,
+    /// By edge: how many positions after its class lie in the open half-turn after it.
+    half: Vec<usize>,
+    /// By edge: how many positions before its class lie in the open half-turn before it.
+    back: Vec<usize>,
+    /// By sorted position: 1 + the largest index (into `cv`) of a concave vertex having
+    /// that normal, 0 if none.
+    vmax: RangeMax,
+    /// The concave vertices, in index order.
+    pub cv: Vec<usize>,
+    /// By vertex: its index into `cv` (`u32::MAX` if not concave).
+    pub cv_index: Vec<u32>,
+}
+
+impl AngularIndex {
+    pub fn new(part: &Polygon, table: &NormalTable<'_>) -> AngularIndex {
+        use std::cmp::Ordering;
+        let n = part.len();
+        let upper: Vec<bool> = (0..n).map(|i| table.normal_upper(i)).collect();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&i, &j| {
+            if upper[i] != upper[j] {
+                return if upper[i] { Ordering::Less } else { Ordering::Greater };
+            }
+            match table.normal_cross(i, j) {
+                Sign::Positive => Ordering::Less,
+                Sign::Negative => Ordering::Greater,
+                Sign::Zero => i.cmp(&j),
+            }
+        });
+        let mut rank = vec![0; n];
+        for (p, &e) in order.iter().enumerate() {
+            rank[e] = p;
+        }
+        let mut cstart = vec![0; n];
+        for p in 1..n {
+            let (a, b) = (order[p - 1], order[p]);
+            let same = upper[a] == upper[b] && table.normal_cross(a, b) == Sign::Zero;
+            cstart[p] = if same { cstart[p - 1] } else { p };
+        }
+        let mut clen = vec![0; n];
+        for p in 0..n {
+            clen[cstart[p]] += 1;
+        }
+        for p in 0..n {
+            clen[p] = clen[cstart[p]];
+        }
+        let prefix = |m: usize, pred: &dyn Fn(usize) -> bool| -> usize {
+            let (mut lo, mut hi) = (0, m);
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                if pred(mid) {
+                    lo = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        let mut half = vec![0; n];
+        let mut back = vec![0; n];
+        for x in 0..n {
+            let p = rank[x];
+            let (cs, cl) = (cstart[p], clen[p]);
+            let m = n - cl;
+            half[x] = prefix(m, &|k| table.normal_cross(x, order[(cs + cl + k) % n]) == Sign::Positive);
+            back[x] = prefix(m, &|k| table.normal_cross(x, order[(cs + n - 1 - k) % n]) == Sign::Negative);
+        }
+        let cv = part.concave_vertices();
+        let mut cv_index = vec![u32::MAX; n];
+        for (i, &v) in cv.iter().enumerate() {
+            cv_index[v] = i as u32;
+        }
+        // Edge e is a side of vertices e and e + 1.
+        let vm: Vec<u32> = order
+            .iter()
+            .map(|&e| {
+                [e, (e + 1) % n]
+                    .iter()
+                    .filter(|&&v| cv_index[v] != u32::MAX)
+                    .map(|&v| cv_index[v] + 1)
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        AngularIndex { n, order, rank, cstart, clen, half, back, vmax: RangeMax::new(vm), cv, cv_index }
+    }
+
+    /// The largest gap of the normals of `dirs` (edge indices).
+    pub fn gap(&self, table: &NormalTable<'_>, dirs: &[usize]) -> Gap {
+        let mut cls = [0usize; 9];
+        let mut k = 0;
+        for &d in dirs {
+            let c = self.cstart[self.rank[d]];
+            if !cls[..k].contains(&c) {
+                cls[k] = c;
+                k += 1;
+            }
+        }
+        let cls = &mut cls[..k];
+        cls.sort_unstable();
+        if k == 1 {
+            let s = self.order[cls[0]];
+            return Gap::One { s, t: s };
+        }
+        let mut found = None;
+        let mut count = 0;
+        for i in 0..k {
+            let (u, w) = (self.order[cls[i]], self.order[cls[(i + 1) % k]]);
+            if table.normal_cross(u, w) != Sign::Positive {
+                count += 1;
+                found = Some((u, w));
+            }
+        }
+        match (count, found) {
+            (0, _) => Gap::Spans,
+            (1, Some((s, t))) => Gap::One { s, t },
+            _ => Gap::Two,
+        }
+    }
+
+    /// Can the concave vertices after `cv[last]` (all of them when `last` is `None`)
+    /// possibly close the gap? Some must have a normal in the open half-turn after `s`
+    /// and some in the open half-turn before `t`.
+    pub fn vertices_may_close(&self, gap: Gap, last: Option<usize>) -> bool {
+        let Gap::One { s, t } = gap else {
+            return true;
+        };
+        let need = last.map_or(1, |l| l as u32 + 2);
+        let ps = self.rank[s];
+        let after = self.vmax.circular(self.cstart[ps] + self.clen[ps], self.half[s]);
+        if after < need {
+            return false;
+        }
+        let pt = self.rank[t];
+        let before = self.vmax.circular(self.cstart[pt] + self.n - self.back[t], self.back[t]);
+        before >= need
+    }
+
+    /// The frame of an edge walk that must close `gap`.
+    pub fn frame(&self, gap: Gap) -> Frame {
+        match gap {
+            Gap::Spans | Gap::Two => Frame { start: 0, lower: 0, covered: true, end0: self.n, threshold: 0 },
+            Gap::One { s, t } => {
+                let ps = self.rank[s];
+                let start = (self.cstart[ps] + self.clen[ps]) % self.n;
+                let rot_t = (self.cstart[self.rank[t]] + self.n - start) % self.n;
+                let rot_t = if s == t { self.n - self.clen[ps] } else { rot_t };
+                Frame {
+                    start,
+                    lower: 0,
+                    covered: false,
+                    end0: self.half[s],
+                    threshold: rot_t.saturating_sub(self.back[t]),
+                }
+            }
+        }
+    }
+
+    /// The frame of a four-edge walk whose first (smallest-angle) edge is `e1`: the
+    /// other edges come at or after it in the sorted order, and the last one needed must
+    /// lie in the open half-turn before `e1`, which, after `e1`, exists only when `e1`
+    /// points into the upper half-turn.
+    pub fn frame_from_edge(&self, e1: usize) -> Frame {
+        let p = self.rank[e1];
+        let (cs, cl) = (self.cstart[p], self.clen[p]);
+        let end0 = (cs + cl + self.half[e1]).min(self.n);
+        let threshold = if cs < self.back[e1] { cs + self.n - self.back[e1] } else { self.n };
+        Frame { start: 0, lower: p, covered: false, end0, threshold }
+    }
+
+    #[inline]
+    pub fn edge_at(&self, fr: &Frame, rot: usize) -> usize {
+        let p = rot + fr.start;
+        self.order[if p >= self.n { p - self.n } else { p }]
+    }
+
+    pub fn end_of(&self, fr: &Frame, x: usize) -> usize {
+        let p = self.rank[x];
+        let rot_c = (self.cstart[p] + self.n - fr.start) % self.n;
+        (rot_c + self.clen[p] + self.half[x]).min(self.n)
+    }
+
+    /// Rotated position of edge `e` in the frame.
+    pub fn rot(&self, fr: &Frame, e: usize) -> usize {
+        (self.rank[e] + self.n - fr.start) % self.n
+    }
+}
+
+/// The circuits inside a candidate's prefix, from the bit tables, and the table rows
+/// its last feature is read against.
+struct Prefix<'t> {
+    it: [usize; 8],
+    k: usize,
+    cov: u32,
+    neg: bool,
+    pos: bool,
+    nonpar: bool,
+    rows: [&'t [u8]; 28],
+    rbits: [u32; 28],
+    nr: usize,
+    prow: [&'t [u8]; 8],
+}
+
+impl<'t> Prefix<'t> {
+    fn new(w: &Walker<'_>, tab: &'t ItemTable, cur: &[Feature]) -> Prefix<'t> {
+        let n = w.part.len();
+        let mut it = [0usize; 8];
+        let mut k = 0;
+        for f in cur.iter() {
+            match *f {
+                Feature::Edge(i) => {
+                    it[k] = w.idx.rank[i];
+                    k += 1;
+                }
+                Feature::Vertex(v) => {
+                    let c = w.idx.cv_index[v] as usize;
+                    it[k] = n + 2 * c;
+                    it[k + 1] = n + 2 * c + 1;
+                    k += 2;
+                }
+            }
+        }
+        let mut p = Prefix {
+            it,
+            k,
+            cov: 0,
+            neg: false,
+            pos: false,
+            nonpar: false,
+            rows: [&[]; 28],
+            rbits: [0; 28],
+            nr: 0,
+            prow: [&[]; 8],
+        };
+        for i in 0..k {
+            p.prow[i] = tab.pair_row(it[i]);
+            for j in i + 1..k {
+                if it[i] == it[j] {
+                    continue;
+                }
+                let b = p.prow[i][it[j]];
+                p.nonpar |= b & NONPARALLEL != 0;
+                if b & CIRCUIT != 0 {
+                    p.cov |= 1 << i | 1 << j;
+                    p.neg |= b & NEG != 0;
+                    p.pos |= b & POS != 0;
+                }
+                let row = tab.row(it[i], it[j]);
+                for l in j + 1..k {
+                    let t = row[it[l]];
+                    if t & CIRCUIT != 0 {
+                        p.cov |= 1 << i | 1 << j | 1 << l;
+                        p.neg |= t & NEG != 0;
+                        p.pos |= t & POS != 0;
+                    }
+                }
+                p.rows[p.nr] = row;
+                p.rbits[p.nr] = 1 << i | 1 << j;
+                p.nr += 1;
+            }
+        }
+        p
+    }
+
+    /// Adds the circuits that use item `z` (bit `zbit`) and prefix items only.
+    #[inline]
+    fn with(&self, z: usize, zbit: u32, acc: &mut (u32, bool, bool, bool)) {
+        for q in 0..self.nr {
+            let t = self.rows[q][z];
+            if t & CIRCUIT != 0 {
+                acc.0 |= self.rbits[q] | zbit;
+                acc.1 |= t & NEG != 0;
+                acc.2 |= t & POS != 0;
+            }
+        }
+        for i in 0..self.k {
+            let b = self.prow[i][z];
+            acc.3 |= b & NONPARALLEL != 0;
+            if b & CIRCUIT != 0 {
+                acc.0 |= 1 << i | zbit;
+                acc.1 |= b & NEG != 0;
+                acc.2 |= b & POS != 0;
+            }
+        }
+    }
+}
+
+/// Where an edge walk starts and what closes its gap.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    /// Sorted position of rotated position 0.
+    start: usize,
+    /// First rotated position allowed.
+    pub lower: usize,
+    pub covered: bool,
+    /// Rotated positions before this bound are within a half-turn of the gap's start.
+    pub end0: usize,
+    /// A rotated position at or after this closes the gap.
+    pub threshold: usize,
+}
+
+/// The normals (edge indices) a feature contributes.
+pub fn directions(part: &Polygon, f: Feature, out: &mut Vec<usize>) {
+    match f {
+        Feature::Edge(i) => out.push(i),
+        Feature::Vertex(v) => {
+            out.push((v + part.len() - 1) % part.len());
+            out.push(v);
+        }
+    }
+}
+
+/// Every pair and triple of force directions of a part, decided once: the circuit bits
+/// of [`super::combination`] in rows, so that the last edge of a candidate is decided
+/// by a few table reads against its prefix. Item ids: the edge at angular position `p`
+/// is `p` (so a range of the angular order is a contiguous slice of every row); the two
+/// normals of concave vertex `cv[c]` are `n + 2c` and `n + 2c + 1`.
+pub struct ItemTable {
+    size: usize,
+    /// By unordered pair `x < y` (triangular index) and then by `z`.
+    rows: Vec<u8>,
+    /// By `x * size + y`.
+    pairs: Vec<u8>,
+}
+
+impl ItemTable {
+    /// Largest item count the table is built for (its rows take `size^3 / 2` bytes).
+    pub const MAX_ITEMS: usize = 450;
+
+    pub fn new(part: &Polygon, table: &NormalTable<'_>, idx: &AngularIndex) -> Option<ItemTable> {
+        use rayon::prelude::*;
+        let n = part.len();
+        let cv = &idx.cv;
+        let size = n + 2 * cv.len();
+        if size > Self::MAX_ITEMS {
+            return None;
+        }
+        let item = |x: usize| {
+            if x < n {
+                Item::Edge(idx.order[x])
+            } else {
+                Item::Vertex(cv[(x - n) / 2], ((x - n) % 2) as u8)
+            }
+        };
+        let pairs: Vec<u8> = (0..size * size)
+            .into_par_iter()
+            .map(|p| {
+                let (x, y) = (p / size, p % size);
+                if x == y {
+                    0
+                } else {
+                    table.item_pair(item(x), item(y))
+                }
+            })
+            .collect();
+        // The sign of n_x x n_y from the pair bits: a triple is a circuit when its three
+        // cyclic cross products have one nonzero sign; only circuits need determinants.
+        let cross = |x: usize, y: usize| -> Sign {
+            let p = pairs[x * size + y];
+            if p & NONPARALLEL == 0 {
+                Sign::Zero
+            } else if p & CROSS_POS != 0 {
+                Sign::Positive
+            } else {
+                Sign::Negative
+            }
+        };
+        let mut rows = vec![0u8; size * (size - 1) / 2 * size];
+        rows.par_chunks_mut(size).enumerate().for_each(|(r, row)| {
+            let (x, y) = Self::unpair(size, r);
+            let sxy = cross(x, y);
+            if sxy == Sign::Zero {
+                return;
+            }
+            for (z, b) in row.iter_mut().enumerate() {
+                if z != x && z != y && cross(y, z) == sxy && cross(z, x) == sxy {
+                    *b = table.item_circuit(item(x), item(y), item(z), sxy);
+                }
+            }
+        });
+        Some(ItemTable { size, rows, pairs })
+    }
+
+    fn pair_index(size: usize, x: usize, y: usize) -> usize {
+        let (x, y) = if x < y { (x, y) } else { (y, x) };
+        x * (2 * size - x - 1) / 2 + (y - x - 1)
+    }
+
+    fn unpair(size: usize, r: usize) -> (usize, usize) {
+        let mut x = 0;
+        let mut start = 0;
+        while start + (size - x - 1) <= r {
+            start += size - x - 1;
+            x += 1;
+        }
+        (x, x + 1 + (r - start))
+    }
+
+    fn row(&self, x: usize, y: usize) -> &[u8] {
+        let r = Self::pair_index(self.size, x, y);
+        &self.rows[r * self.size..(r + 1) * self.size]
+    }
+
+    fn pair_row(&self, x: usize) -> &[u8] {
+        &self.pairs[x * self.size..(x + 1) * self.size]
+    }
+}
+
+/// One admitted candidate of a walk: a sorted multiset.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    pub features: [Feature; 4],
+    pub len: u8,
+    pub redundant: bool,
+}
+
+impl Hit {
+    pub fn features(&self) -> &[Feature] {
+        &self.features[..self.len as usize]
+    }
+}
+
+/// The walk plans of combinations of `k` fingers with at least four wrenches, as
+/// (vertices, edges), in output order.
+pub fn plans(k: usize) -> &'static [(usize, usize)] {
+    match k {
+        2 => &[(2, 0)],
+        3 => &[(1, 2), (2, 1), (3, 0)],
+        4 => &[(0, 4), (1, 3), (2, 2), (3, 1), (4, 0)],
+        _ => &[],
+    }
+}
+
+/// Runs the walks of one plan, one first choice at a time.
+pub struct Walker<'a> {
+    pub part: &'a Polygon,
+    pub table: &'a NormalTable<'a>,
+    pub idx: &'a AngularIndex,
+    /// Minimal admitted multisets of the smaller sizes.
+    pub admitted: &'a KeySet,
+    pub include_redundant: bool,
+    /// The bit tables, when the part is small enough to hold them.
+    pub items: Option<&'a ItemTable>,
+    /// Extensions of the minimal admitted multisets (see [`ExtMap`]).
+    pub ext: &'a ExtMap,
+    /// Count the candidates instead of listing them.
+    pub count_only: bool,
+}
+
+/// What one first choice of a walk found.
+#[derive(Default)]
+pub struct Found {
+    pub hits: Vec<Hit>,
+    /// With `count_only`: admitted candidates by the number of edges carrying two fingers.
+    pub counts: [u64; 3],
+}
+
+impl Walker<'_> {
+    /// How many first choices the plan has (each is one unit of work).
+    pub fn firsts(&self, nv: usize, ne: usize) -> usize {
+        if nv == 0 || self.edge_first(nv, ne) {
+            self.part.len()
+        } else {
+            self.idx.cv.len()
+        }
+    }
+
+    /// The admitted candidates of plan (nv, ne) whose first choice is `first`.
+    pub fn run_first(&self, nv: usize, ne: usize, first: usize) -> Found {
+        let mut found = Found::default();
+        let mut cur: Vec<Feature> = Vec::with_capacity(4);
+        let mut dirs: Vec<usize> = Vec::with_capacity(8);
+        let cut = |c: &[Feature]| self.cut(c);
+        let mut leaf = |c: &[Feature], state: Leaf| self.leaf(c, state, &mut found);
+        if nv == 0 {
+            // Four edges; `first` is a sorted position: the smallest-angle edge.
+            let e1 = self.idx.order[first];
+            let fr = self.idx.frame_from_edge(e1);
+            cur.push(Feature::Edge(e1));
+            self.walk_edges(&fr, &mut cur, ne - 1, first, Some(first), false, fr.end0, &cut, &mut leaf);
+        } else if self.edge_first(nv, ne) {
+            // Edge first, so that the vertex cuts apply.
+            cur.push(Feature::Edge(first));
+            dirs.push(first);
+            if self.idx.vertices_may_close(self.idx.gap(self.table, &dirs), None) {
+                self.vertices(&mut cur, &mut dirs, 0, self.idx.cv.len(), nv, 0, &cut, &mut leaf);
+            }
+        } else {
+            self.vertices(&mut cur, &mut dirs, first, first + 1, nv, ne, &cut, &mut leaf);
+        }
+        found
+    }
+
+    /// Three vertices and an edge: vertices first (the edge then comes from the bit
+    /// tables) on parts small enough for the tables, else the edge first, so that the
+    /// vertex cuts bound the cubic number of vertex triples.
+    fn edge_first(&self, nv: usize, ne: usize) -> bool {
+        nv == 3 && ne == 1 && self.items.is_none()
+    }
+
+    /// Chooses `rv` more vertices (the next from `cv[from..to]`), then `ne` edges.
+    #[allow(clippy::too_many_arguments)]
+    fn vertices(
+        &self,
+        cur: &mut Vec<Feature>,
+        dirs: &mut Vec<usize>,
+        from: usize,
+        to: usize,
+        rv: usize,
+        ne: usize,
+        cut: &dyn Fn(&[Feature]) -> bool,
+        leaf: &mut dyn FnMut(&[Feature], Leaf),
+    ) {
+        if rv == 1 && ne == 0 {
+            if let Some(tab) = self.items {
+                return self.last_vertex(tab, cur, from, to, leaf);
+            }
+        }
+        for ci in from..to {
+            let v = self.idx.cv[ci];
+            cur.push(Feature::Vertex(v));
+            let nd = dirs.len();
+            directions(self.part, Feature::Vertex(v), dirs);
+            let gap = self.idx.gap(self.table, dirs);
+            if rv == 1 {
+                if ne == 0 {
+                    if gap == Gap::Spans {
+                        leaf(cur, Leaf::Undecided);
+                    }
+                } else if !cut(cur) {
+                    let fr = self.idx.frame(gap);
+                    self.walk_edges(&fr, cur, ne, fr.lower, None, fr.covered, fr.end0, cut, leaf);
+                }
+            } else if !cut(cur) && (ne > 0 || self.idx.vertices_may_close(gap, Some(ci))) {
+                self.vertices(cur, dirs, ci + 1, self.idx.cv.len(), rv - 1, ne, cut, leaf);
+            }
+            dirs.truncate(nd);
+            cur.pop();
+        }
+    }
+
+    /// Appends `r` more edges to `cur` in the frame's order (an edge at most twice),
+    /// calling `leaf` on each completed multiset whose normals can span (with `true`
+    /// when the bit tables have already admitted it), and cutting prefixes for which
+    /// `cut` holds.
+    #[allow(clippy::too_many_arguments)]
+    fn walk_edges(
+        &self,
+        fr: &Frame,
+        cur: &mut Vec<Feature>,
+        r: usize,
+        from: usize,
+        last: Option<usize>,
+        covered: bool,
+        end: usize,
+        cut: &dyn Fn(&[Feature]) -> bool,
+        leaf: &mut dyn FnMut(&[Feature], Leaf),
+    ) {
+        let idx = self.idx;
+        let hi = if covered { self.part.len() } else { end };
+        let lo = if !covered && r == 1 { from.max(fr.threshold) } else { from };
+        if r == 1 {
+            if let Some(tab) = self.items {
+                return self.last_edge(tab, fr, cur, lo, hi, last, leaf);
+            }
+        }
+        for rot in lo..hi {
+            let x = idx.edge_at(fr, rot);
+            if last == Some(rot) && Self::twice(cur, x) {
+                continue;
+            }
+            let now_covered = covered || rot >= fr.threshold;
+            cur.push(Feature::Edge(x));
+            if r == 1 {
+                leaf(cur, Leaf::Undecided);
+            } else if !cut(cur) {
+                let next_end = if now_covered { self.part.len() } else { idx.end_of(fr, x) };
+                self.walk_edges(fr, cur, r - 1, rot, Some(rot), now_covered, next_end, cut, leaf);
+            }
+            cur.pop();
+        }
+    }
+
+    /// The last vertex of a vertex-only candidate: the bit tables rule out all but the
+    /// candidates whose circuits cover every normal with torque sums of both signs or
+    /// none; those get the exact decision (it adds the rank test).
+    fn last_vertex(
+        &self,
+        tab: &ItemTable,
+        cur: &mut Vec<Feature>,
+        from: usize,
+        to: usize,
+        leaf: &mut dyn FnMut(&[Feature], Leaf),
+    ) {
+        let n = self.part.len();
+        let pre = Prefix::new(self, tab, cur);
+        let k = pre.k;
+        let (b1, b2) = (1u32 << k, 1u32 << (k + 1));
+        let all = (b2 << 1) - 1;
+        for ci in from..to {
+            let (z1, z2) = (n + 2 * ci, n + 2 * ci + 1);
+            let mut acc = (pre.cov, pre.neg, pre.pos, pre.nonpar);
+            pre.with(z1, b1, &mut acc);
+            pre.with(z2, b2, &mut acc);
+            let pz = tab.pair_row(z1)[z2];
+            acc.3 |= pz & NONPARALLEL != 0;
+            if pz & CIRCUIT != 0 {
+                acc.0 |= b1 | b2;
+                acc.1 |= pz & NEG != 0;
+                acc.2 |= pz & POS != 0;
+            }
+            let row = tab.row(z1, z2);
+            for i in 0..k {
+                let t = row[pre.it[i]];
+                if t & CIRCUIT != 0 {
+                    acc.0 |= 1 << i | b1 | b2;
+                    acc.1 |= t & NEG != 0;
+                    acc.2 |= t & POS != 0;
+                }
+            }
+            let (c, ng, ps, np) = acc;
+            if c == all && np && ng == ps {
+                cur.push(Feature::Vertex(self.idx.cv[ci]));
+                leaf(cur, Leaf::Undecided);
+                cur.pop();
+            }
+        }
+    }
+
+    /// Is edge `x` already on `cur` twice (the last two entries)?
+    fn twice(cur: &[Feature], x: usize) -> bool {
+        let l = cur.len();
+        l >= 2 && cur[l - 2] == Feature::Edge(x)
+    }
+
+    /// The last edge of a candidate from the bit tables: the circuits inside the prefix
+    /// once, then per edge only those that use it.
+    #[allow(clippy::too_many_arguments)]
+    fn last_edge(
+        &self,
+        tab: &ItemTable,
+        fr: &Frame,
+        cur: &mut Vec<Feature>,
+        lo: usize,
+        hi: usize,
+        last: Option<usize>,
+        leaf: &mut dyn FnMut(&[Feature], Leaf),
+    ) {
+        if lo >= hi {
+            return;
+        }
+        let n = self.part.len();
+        let pre = Prefix::new(self, tab, cur);
+        let k = pre.k;
+        let zbit = 1u32 << k;
+        let all = (zbit << 1) - 1;
+        let len = hi - lo;
+        // Per position of the range: covered normals and the NEG | POS | NONPARALLEL bits
+        // of the circuits and pairs that use the last edge, one pass per table row.
+        let mut cov = [0u32; ItemTable::MAX_ITEMS];
+        let mut fl = [0u8; ItemTable::MAX_ITEMS];
+        let (cov, fl) = (&mut cov[..len], &mut fl[..len]);
+        let first = lo + fr.start;
+        let first = if first >= n { first - n } else { first };
+        let split = (n - first).min(len);
+        let pieces = [(first, 0, split), (0, split, len - split)];
+        for q in 0..pre.nr {
+            let (row, rb) = (pre.rows[q], pre.rbits[q] | zbit);
+            for &(src, dst, l) in &pieces {
+                for (j, &t) in row[src..src + l].iter().enumerate() {
+                    let m = ((t & CIRCUIT) as u32).wrapping_neg();
+                    cov[dst + j] |= m & rb;
+                    fl[dst + j] |= t & (NEG | POS);
+                }
+            }
+        }
+        for i in 0..k {
+            let (row, rb) = (pre.prow[i], 1u32 << i | zbit);
+            for &(src, dst, l) in &pieces {
+                for (j, &t) in row[src..src + l].iter().enumerate() {
+                    let m = ((t & CIRCUIT) as u32).wrapping_neg();
+                    cov[dst + j] |= m & rb;
+                    fl[dst + j] |= t & (NEG | POS | NONPARALLEL);
+                }
+            }
+        }
+        let base = ((pre.neg as u8) * NEG) | ((pre.pos as u8) * POS) | ((pre.nonpar as u8) * NONPARALLEL);
+        let want = NEG | POS | NONPARALLEL;
+        let red = Redundancy::new(self, cur, fr, lo, len);
+        for j in 0..len {
+            if (cov[j] | pre.cov) != all || (fl[j] | base) & want != want {
+                continue;
+            }
+            let rot = lo + j;
+            let z = self.idx.edge_at(fr, rot);
+            if last == Some(rot) && Self::twice(cur, z) {
+                continue;
+            }
+            cur.push(Feature::Edge(z));
+            leaf(cur, red.state(j));
+            cur.pop();
+        }
+    }
+
+    fn sorted(c: &[Feature]) -> ([Feature; 4], usize) {
+        let mut s = [Feature::Edge(0); 4];
+        s[..c.len()].copy_from_slice(c);
+        s[..c.len()].sort_unstable();
+        (s, c.len())
+    }
+
+    /// A prefix that already contains an admitted combination has only redundant
+    /// completions (cut unless they are wanted).
+    fn cut(&self, c: &[Feature]) -> bool {
+        if self.include_redundant || c.len() < 2 {
+            return false;
+        }
+        let (s, len) = Self::sorted(c);
+        contains_admitted(&s[..len], self.admitted, true)
+    }
+
+    fn leaf(&self, c: &[Feature], state: Leaf, found: &mut Found) {
+        let (s, len) = Self::sorted(c);
+        let ms = &s[..len];
+        let redundant = match state {
+            Leaf::Redundant => true,
+            Leaf::Minimal => false,
+            Leaf::Undecided => {
+                // Monotone: a superset of an admitted combination is admitted.
+                let r = contains_admitted(ms, self.admitted, false);
+                if !r && !self.table.admits(ms) {
+                    return;
+                }
+                r
+            }
+        };
+        if redundant && !self.include_redundant {
+            return;
+        }
+        if self.count_only {
+            found.counts[ms.windows(2).filter(|w| w[0] == w[1]).count()] += 1;
+        } else {
+            found.hits.push(Hit { features: s, len: len as u8, redundant });
+        }
+    }
+}
