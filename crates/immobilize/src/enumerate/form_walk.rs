@@ -94,6 +94,8 @@ pub fn add_extensions(ext: &mut ExtMap, ms: &[Feature]) {
 enum Leaf {
     /// Nothing: decide it exactly.
     Undecided,
+    /// Not redundant: minimal if the exact test admits it.
+    Unless,
     /// Admitted and redundant.
     Redundant,
     /// Admitted and minimal.
@@ -105,12 +107,13 @@ enum Leaf {
 /// itself makes every candidate redundant).
 struct Redundancy {
     all: bool,
-    marks: [bool; ItemTable::MAX_ITEMS],
+    /// Bit `j`: the candidate with the `j`-th edge of the range is redundant.
+    marks: Vec<u64>,
 }
 
 impl Redundancy {
     fn new(w: &Walker<'_>, prefix: &[Feature], fr: &Frame, lo: usize, len: usize) -> Redundancy {
-        let mut r = Redundancy { all: false, marks: [false; ItemTable::MAX_ITEMS] };
+        let mut r = Redundancy { all: false, marks: Vec::new() };
         if w.admitted.is_empty() {
             return r;
         }
@@ -134,7 +137,10 @@ impl Redundancy {
                 for &z in zs {
                     let rot = w.idx.rot(fr, z as usize);
                     if rot >= lo && rot < lo + len {
-                        r.marks[rot - lo] = true;
+                        if r.marks.is_empty() {
+                            r.marks = vec![0; len.div_ceil(64)];
+                        }
+                        r.marks[(rot - lo) / 64] |= 1 << ((rot - lo) % 64);
                     }
                 }
             }
@@ -143,7 +149,7 @@ impl Redundancy {
     }
 
     fn state(&self, j: usize) -> Leaf {
-        if self.all || self.marks[j] {
+        if self.all || self.marks.get(j / 64).is_some_and(|m| m >> (j % 64) & 1 == 1) {
             Leaf::Redundant
         } else {
             Leaf::Minimal
@@ -827,6 +833,25 @@ impl Walker<'_> {
                 return self.last_edge(tab, fr, cur, lo, hi, last, leaf);
             }
         }
+        if r == 1 && hi.saturating_sub(lo) > 32 {
+            // The last edge of a long range: redundancy from the extension lists, then
+            // the exact test (short ranges look their candidates up one by one).
+            let red = Redundancy::new(self, cur, fr, lo, hi - lo);
+            for rot in lo..hi {
+                let x = idx.edge_at(fr, rot);
+                if last == Some(rot) && Self::twice(cur, x) {
+                    continue;
+                }
+                cur.push(Feature::Edge(x));
+                let state = match red.state(rot - lo) {
+                    Leaf::Redundant => Leaf::Redundant,
+                    _ => Leaf::Unless,
+                };
+                leaf(cur, state);
+                cur.pop();
+            }
+            return;
+        }
         for rot in lo..hi {
             let x = idx.edge_at(fr, rot);
             if last == Some(rot) && Self::twice(cur, x) {
@@ -988,6 +1013,12 @@ impl Walker<'_> {
         let redundant = match state {
             Leaf::Redundant => true,
             Leaf::Minimal => false,
+            Leaf::Unless => {
+                if !self.table.admits(ms) {
+                    return;
+                }
+                false
+            }
             Leaf::Undecided => {
                 // Monotone: a superset of an admitted combination is admitted.
                 let r = contains_admitted(ms, self.admitted, false);
