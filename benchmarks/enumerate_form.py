@@ -4,13 +4,14 @@ Usage::
 
     .venv/bin/python benchmarks/enumerate_form.py [--quick] [--out benchmarks/results/enumerate_form.json]
 
-For rectilinear combs and random star-shaped polygons of growing size, times
-``Polygon.count`` (every candidate decided, no witnesses), ``Polygon.write_grasps`` to a
-file (witnesses and JSONL records), and, for comparison, the cost of only writing the
-same number of records. The current engine decides every candidate multiset (the
-candidate loop of ``enumerate/form_polygon.rs``), so these numbers are also the
-baseline that the output-sensitive algorithms are measured against. Recorded, never
-asserted.
+For rectilinear combs (n = 100 to 3200), random star-shaped polygons (dense results, up
+to 200 vertices) and convex polygons, times ``Polygon.count`` (counts per combination
+type, no records), ``Polygon.write_grasps`` to a file (witnesses and JSONL records) where
+the output is small enough, the cost of only writing the same number of records, and
+the straightforward brute-force loop (``algorithm="loop"``: every candidate multiset
+decided by the engine's own exact test) where it finishes in reasonable time; where it
+does not, its time is estimated from its measured rate per candidate on the largest
+member of the family it ran on. Recorded, never asserted.
 """
 
 from __future__ import annotations
@@ -68,11 +69,16 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="small sizes only")
     ap.add_argument("--out", default=str(HERE / "results" / "enumerate_form.json"))
     args = ap.parse_args()
-    sizes = {"comb": [5, 10, 20] if args.quick else [5, 10, 20, 40, 60, 100],
-             "star": [20, 40] if args.quick else [20, 40, 60, 80],
+    sizes = {"comb": [5, 10, 20] if args.quick else [5, 10, 20, 25, 40, 50, 100, 200, 400, 800],
+             "star": [20, 40] if args.quick else [20, 40, 60, 80, 120, 200],
              "convex": [50, 100] if args.quick else [50, 100, 200]}
-    # The plain candidate loop too, where it finishes in reasonable time.
-    loop_up_to = {"comb": 80, "star": 60, "convex": 200}
+    # The plain candidate loop too, where it finishes in reasonable time (the 200-vertex
+    # star is the issue's dense target and runs for a few minutes).
+    loop_parts = {"comb": lambda n: n <= 160, "star": lambda n: n <= 80 or n == 200,
+                  "convex": lambda n: n <= 200}
+    # Records written (with witnesses) only up to this many edges.
+    write_up_to = {"comb": 400, "star": 120, "convex": 200}
+    loop_rate = {}
     rows = []
     tmp = Path(tempfile.mkdtemp())
     for family, ns in sizes.items():
@@ -82,30 +88,41 @@ def main() -> None:
             t0 = time.perf_counter()
             counts = part.count("form")["form"]
             t_count = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            written = part.write_grasps(tmp / "g.jsonl")
-            t_write = time.perf_counter() - t0
-            t_plain = write_only(written, tmp / "plain.jsonl")
+            written = t_write = t_plain = None
+            if part.n <= write_up_to[family]:
+                t0 = time.perf_counter()
+                written = part.write_grasps(tmp / "g.jsonl")
+                t_write = time.perf_counter() - t0
+                t_plain = write_only(written, tmp / "plain.jsonl")
             t_loop = None
-            if part.n <= loop_up_to[family]:
+            estimated = False
+            if loop_parts[family](part.n):
                 t0 = time.perf_counter()
                 assert part.count("form", algorithm="loop")["form"] == counts
                 t_loop = time.perf_counter() - t0
+                loop_rate[family] = t_loop / cand
+            elif family in loop_rate:
+                t_loop, estimated = loop_rate[family] * cand, True
+            results = sum(counts.values())
             row = {"family": family, "n_edges": part.n, "concave": int(len(part.concave_vertices)),
                    "rectilinear": bool(part.is_rectilinear), "candidates": cand,
-                   "records": written, "counts": counts,
-                   "count_seconds": round(t_count, 4), "enumerate_seconds": round(t_write, 4),
-                   "ns_per_candidate": round(1e9 * t_count / cand, 1),
-                   "us_per_record": round(1e6 * t_write / max(written, 1), 3),
-                   "write_only_us_per_record": round(1e6 * t_plain / max(written, 1), 3),
+                   "results": results, "records": written, "counts": counts,
+                   "count_seconds": round(t_count, 4),
+                   "enumerate_seconds": None if t_write is None else round(t_write, 4),
+                   "ns_per_candidate": round(1e9 * t_count / cand, 2),
+                   "us_per_record": None if t_write is None else round(1e6 * t_write / max(written, 1), 3),
+                   "write_only_us_per_record": None if t_plain is None else round(1e6 * t_plain / max(written, 1), 3),
                    "loop_count_seconds": None if t_loop is None else round(t_loop, 4),
+                   "loop_estimated": estimated,
                    "count_speedup_over_loop": None if t_loop is None else round(t_loop / t_count, 1)}
             rows.append(row)
-            print(f"{family:5s} n={part.n:4d} m={row['concave']:3d} candidates={cand:>12,d} "
-                  f"records={written:>9,d} count {t_count:8.3f}s ({row['ns_per_candidate']:6.1f} ns/cand) "
-                  f"enumerate {t_write:8.3f}s ({row['us_per_record']:.2f} us/rec, "
-                  f"write only {row['write_only_us_per_record']:.2f})"
-                  + ("" if t_loop is None else f" loop {t_loop:.3f}s -> {t_loop / t_count:.1f}x"), flush=True)
+            enum = ("" if t_write is None else
+                    f" enumerate {t_write:8.3f}s ({row['us_per_record']:.2f} us/rec, "
+                    f"write only {row['write_only_us_per_record']:.2f})")
+            print(f"{family:5s} n={part.n:4d} m={row['concave']:4d} candidates={cand:>14,d} "
+                  f"results={results:>13,d} count {t_count:8.3f}s{enum}"
+                  + ("" if t_loop is None else
+                     f" loop {'~' if estimated else ''}{t_loop:.1f}s -> {t_loop / t_count:.1f}x"), flush=True)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"command": "python benchmarks/enumerate_form.py" + (" --quick" if args.quick else ""),

@@ -586,30 +586,75 @@ impl NormalTable<'_> {
         // Candidate equilibria: rays and pairs of rays, nudged into the open cone; keep
         // the one whose common torque position theta is nearest the middle.
         let mut best: Option<(f64, Vec<f64>)> = None;
-        let mut consider = |m: Vec<f64>| {
+        let consider = |best: &mut Option<(f64, Vec<f64>)>, m: Vec<f64>| {
             let (l, h) = (lo(&m), hi(&m));
             let theta = if has_edge { -l / (h - l) } else { 0.5 };
             if has_edge && !(theta > 0.0 && theta < 1.0) {
                 return;
             }
             let score = theta.min(1.0 - theta);
-            if best.as_ref().map_or(true, |b| score > b.0) {
-                best = Some((score, m));
+            if best.as_ref().is_none_or(|b| score > b.0) {
+                *best = Some((score, m));
             }
         };
-        for (a, ra) in rays.iter().enumerate() {
-            for eps in [0.05, 0.5] {
-                consider(ra.iter().zip(&mu0).map(|(x, y)| x + eps * y).collect());
+        // Cheapest candidates first; stop as soon as one is well inside (theta within
+        // [0.2, 0.8], then [0.1, 0.9]): most combinations need only the first phase.
+        let good = |b: &Option<(f64, Vec<f64>)>, at: f64| b.as_ref().is_some_and(|b| b.0 >= at);
+        consider(&mut best, mu0.clone());
+        // The rays with the most negative and the most positive L + H: their
+        // combination with L + H = 0 puts theta at 1/2.
+        let sum = |r: &[f64]| lo(r) + hi(r);
+        let (mut ia, mut ib) = (0, 0);
+        for (i, r) in rays.iter().enumerate() {
+            if sum(r) < sum(&rays[ia]) {
+                ia = i;
             }
-            for rb in &rays[a + 1..] {
-                // theta = 1/2 where -L = H along ra + s rb; and a geometric sweep of s,
-                // since the admissible s can be any interval (the lemma's).
-                let (la, ha, lb, hb) = (lo(ra), hi(ra), lo(rb), hi(rb));
-                let centre = -(la + ha) / (lb + hb);
-                let sweep = (-12..=12).map(|k| 2f64.powi(k));
-                for s in std::iter::once(centre).chain(sweep) {
+            if sum(r) > sum(&rays[ib]) {
+                ib = i;
+            }
+        }
+        let (sa, sb) = (sum(&rays[ia]), sum(&rays[ib]));
+        if sa < 0.0 && sb > 0.0 {
+            let s = -sa / sb;
+            consider(
+                &mut best,
+                rays[ia].iter().zip(&rays[ib]).zip(&mu0).map(|((x, y), z)| x + s * y + 0.01 * z).collect(),
+            );
+        }
+        for ra in &rays {
+            if good(&best, 0.2) {
+                break;
+            }
+            for eps in [0.05, 0.5] {
+                consider(&mut best, ra.iter().zip(&mu0).map(|(x, y)| x + eps * y).collect());
+            }
+        }
+        if !good(&best, 0.2) {
+            // theta = 1/2 where -L = H along ra + s rb.
+            for (a, ra) in rays.iter().enumerate() {
+                for rb in &rays[a + 1..] {
+                    let (la, ha, lb, hb) = (lo(ra), hi(ra), lo(rb), hi(rb));
+                    let s = -(la + ha) / (lb + hb);
                     if s.is_finite() && s > 0.0 {
-                        consider(ra.iter().zip(rb).zip(&mu0).map(|((x, y), z)| x + s * y + 0.01 * z).collect());
+                        consider(
+                            &mut best,
+                            ra.iter().zip(rb).zip(&mu0).map(|((x, y), z)| x + s * y + 0.01 * z).collect(),
+                        );
+                    }
+                }
+            }
+        }
+        if !good(&best, 0.1) {
+            // A geometric sweep of s, since the admissible s can be any interval (the
+            // lemma's).
+            for (a, ra) in rays.iter().enumerate() {
+                for rb in &rays[a + 1..] {
+                    for k in -12..=12 {
+                        let s = 2f64.powi(k);
+                        consider(
+                            &mut best,
+                            ra.iter().zip(rb).zip(&mu0).map(|((x, y), z)| x + s * y + 0.01 * z).collect(),
+                        );
                     }
                 }
             }

@@ -323,9 +323,12 @@ fn run_walks(
     rect: Option<RectClasses>,
     triples: Option<EdgeTriples>,
     mut tally: Option<&mut dyn FnMut(String, u64)>,
-    mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
+    mut outer: impl FnMut(FormGrasp) -> std::io::Result<()>,
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
+    // Witnesses are built in parallel, a batch at a time, and emitted in order.
+    let mut batch = WitnessBatch::new(table, opts.witnesses);
+    let mut emit = |g: FormGrasp| batch.push(g, &mut outer);
     let idx = AngularIndex::new(part, table);
     let items = if opts.bit_tables { ItemTable::new(part, table, &idx) } else { None };
     let max = opts.max_fingers.min(4);
@@ -350,10 +353,10 @@ fn run_walks(
     for k in 2..=max {
         if k == 4 && !counting {
             if let Some(c) = &rect {
-                enumerate_rectilinear_four_edges(c, table, opts.witnesses, &mut emit)?;
+                enumerate_rectilinear_four_edges(c, table, false, &mut emit)?;
             }
             if let Some(t) = &triples {
-                enumerate_four_edges(t, table, opts.witnesses, &mut emit)?;
+                enumerate_four_edges(t, table, false, &mut emit)?;
             }
         }
         let mut new_keys: Vec<u128> = Vec::new();
@@ -391,8 +394,7 @@ fn run_walks(
                         if h.redundant && !opts.include_redundant {
                             continue;
                         }
-                        let witness = if opts.witnesses { table.witness(ms) } else { Vec::new() };
-                        emit(FormGrasp { features: ms.to_vec(), redundant: h.redundant, witness })?;
+                        emit(FormGrasp { features: ms.to_vec(), redundant: h.redundant, witness: Vec::new() })?;
                     }
                 }
                 if !progress(done, total) {
@@ -405,7 +407,44 @@ fn run_walks(
         }
         admitted.extend(new_keys);
     }
-    Ok(())
+    drop(emit);
+    batch.flush(&mut outer)
+}
+
+/// Collects grasps and builds their witnesses in parallel, a batch at a time, passing
+/// them on in their original order.
+struct WitnessBatch<'t, 'p> {
+    table: &'t NormalTable<'p>,
+    witnesses: bool,
+    pending: Vec<FormGrasp>,
+}
+
+impl<'t, 'p> WitnessBatch<'t, 'p> {
+    const SIZE: usize = 4096;
+
+    fn new(table: &'t NormalTable<'p>, witnesses: bool) -> Self {
+        WitnessBatch { table, witnesses, pending: Vec::new() }
+    }
+
+    fn push(&mut self, g: FormGrasp, out: &mut dyn FnMut(FormGrasp) -> std::io::Result<()>) -> std::io::Result<()> {
+        if !self.witnesses {
+            return out(g);
+        }
+        self.pending.push(g);
+        if self.pending.len() >= Self::SIZE {
+            self.flush(out)?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self, out: &mut dyn FnMut(FormGrasp) -> std::io::Result<()>) -> std::io::Result<()> {
+        let table = self.table;
+        self.pending.par_iter_mut().for_each(|g| g.witness = table.witness(&g.features));
+        for g in self.pending.drain(..) {
+            out(g)?;
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
