@@ -1,5 +1,7 @@
-"""Output-size families of thesis chapter 3 (Figure 3.5): parts whose concave vertices
-never pair up, and parts where Theta(m^2) pairs of concave vertices hold the part alone.
+"""Output-size families of thesis chapter 3: parts whose concave vertices never pair up
+and parts where Theta(m^2) pairs of concave vertices hold the part alone (Figure 3.5),
+and parts with Theta(m n^2) combinations of a concave vertex and two edges and
+Theta(m^2 n) of two concave vertices and an edge (Figures 3.7(b), 3.9(b)).
 Counts come from the engine and are checked against the brute-force reference on the
 small members."""
 
@@ -12,7 +14,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from reference.enumerate_form import FormReference  # noqa: E402
+from reference.enumerate_form import FormReference, combination_type  # noqa: E402
 
 from immobilize import Polygon  # noqa: E402
 
@@ -69,3 +71,57 @@ def test_families_agree_with_the_reference(P):
     ref = [ms for ms, red, _ in FormReference(P).enumerate(4, False, False)
            if len(ms) == 2 and all(f[0] == "v" for f in ms)]
     assert len(ref) == _vertex_pairs(Polygon(P))
+
+
+def notched_wedge(m: int, k: int, slope: float = 1.25) -> list[tuple[float, float]]:
+    """Figures 3.7(b) and 3.9(b): a tall part whose bottom and top are chains of k edges
+    with inward normals (-1, 0.8) and (-1, -0.8) (up to length), and whose left side
+    carries m V-notches, concave vertices with normals (1, 1) and (1, -1). Almost every
+    notch holds the part with one edge of each chain (Theta(m k^2) combinations of a
+    concave vertex and two edges), and almost every two notches with one chain edge
+    (Theta(m^2 k) combinations of two concave vertices and an edge), while no two notches
+    hold it alone: their forces all push right."""
+    width, tall = 10.0, 30.0
+    h = slope * width
+    v = [(i * width / k, i * h / k) for i in range(k + 1)]
+    v += [(width - i * width / k, h + tall + i * h / k) for i in range(1, k + 1)]
+    top = 2 * h + tall
+    d = top / (2 * m + 1)
+    for j in range(m):
+        y = top - d * (2 * j + 1)
+        v += [(0.0, y + d / 2), (d / 2, y), (0.0, y - d / 2)]
+    return v
+
+
+def _counts(P, max_fingers=3):
+    return Polygon(P).count("form", max_fingers=max_fingers)["form"]
+
+
+def test_notched_wedge_vertex_and_two_edges_grow_as_m_k_squared():
+    """Theta(m n^2) (Figure 3.7(b)): doubling k multiplies the (v, e, e) count by about
+    four (more than three), doubling m by about two."""
+    base = _counts(notched_wedge(4, 16)).get("1v+2e", 0)
+    assert base >= 0.5 * 4 * 16 ** 2
+    assert _counts(notched_wedge(4, 32)).get("1v+2e", 0) >= 3.0 * base
+    assert _counts(notched_wedge(8, 16)).get("1v+2e", 0) >= 1.8 * base
+
+
+def test_notched_wedge_two_vertices_and_an_edge_grow_as_m_squared_k():
+    """Theta(m^2 n) (Figure 3.9(b)): doubling m multiplies the (v, v, e) count by about
+    four, doubling k by about two; and no two notches alone hold the part."""
+    c = _counts(notched_wedge(8, 8))
+    base = c.get("2v+1e", 0)
+    assert c.get("2v", 0) == 0
+    assert base >= 0.15 * 8 ** 2 * 8
+    assert _counts(notched_wedge(16, 8)).get("2v+1e", 0) >= 3.5 * base
+    assert _counts(notched_wedge(8, 16)).get("2v+1e", 0) >= 1.6 * base
+
+
+def test_notched_wedge_agrees_with_the_reference():
+    P = notched_wedge(3, 3)
+    ref = {}
+    for ms, red, _ in FormReference(P).enumerate(3, False, False):
+        if not red:
+            ref[combination_type(ms)] = ref.get(combination_type(ms), 0) + 1
+    assert _counts(P) == ref
+    assert ref.get("1v+2e", 0) > 0 and ref.get("2v+1e", 0) > 0
