@@ -147,3 +147,23 @@ def test_fast_routines_equal_the_candidate_loop_on_larger_parts(seed):
         b = {tuple(Polygon.feature_names(r)) for r in part.enumerate("form", algorithm="loop")}
         assert a == b
         assert sum(fast["form"].values()) > 0
+
+
+def test_iter_enumerate_equals_enumerate_and_stops_early():
+    import random
+    from reference.polygons import star
+    part = Polygon(star(random.Random(7), n=30))
+    whole = part.enumerate("form", include_redundant=True)
+    batches = list(part.iter_enumerate("form", batch_size=1000, include_redundant=True))
+    assert len(batches) > 2 and all(len(b) == 1000 for b in batches[:-1])
+    joined = np.concatenate(batches)
+    for name in ("features", "is_vertex", "fingers", "redundant", "t_rounded"):
+        assert np.array_equal(joined[name], whole[name]), name
+    assert np.array_equal(joined["t"], whole["t"], equal_nan=True)
+    # Leaving the loop early stops the engine's thread; the part stays usable.
+    for b in part.iter_enumerate("form", batch_size=10):
+        assert len(b) == 10
+        break
+    assert len(part.enumerate("form")) == len(whole[~whole["redundant"]])
+    with pytest.raises(ValueError):
+        next(part.iter_enumerate("form", batch_size=0))

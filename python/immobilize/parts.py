@@ -342,6 +342,41 @@ class Polygon:
             out[name] = raw[name]
         return out
 
+    def iter_enumerate(self, kind: str = "form", *, batch_size: int = 65536,
+                       include_redundant: bool = False, max_fingers: int = 4):
+        """:meth:`enumerate` as an iterator of structured-array batches, for results too
+        large to hold at once.
+
+        The engine runs on its own thread and at most two batches wait for the caller,
+        so memory stays flat; the order and the rows are those of :meth:`enumerate`.
+        Leaving the loop early stops the enumeration.
+
+        Parameters
+        ----------
+        batch_size : int
+            Rows per batch (the last one may be shorter).
+
+        Yields
+        ------
+        numpy.ndarray
+            Structured arrays with :meth:`enumerate`'s fields.
+
+        Examples
+        --------
+        >>> part = Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]])
+        >>> sum(len(b) for b in part.iter_enumerate("form", batch_size=2))
+        5
+        """
+        _check_kind(kind)
+        if int(batch_size) < 1:
+            raise InvalidGraspError(f"batch_size {batch_size!r}: expected a positive integer",
+                                    kind="bad-batch-size")
+        for raw in self._core.iter_form(include_redundant, _max_fingers(max_fingers), int(batch_size)):
+            out = np.zeros(len(raw["fingers"]), dtype=GRASP_DTYPE)
+            for name in ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded"):
+                out[name] = raw[name]
+            yield out
+
     def count(self, kind: str = "form", *, include_redundant: bool = False,
               max_fingers: int = 4, algorithm: str = "auto") -> dict:
         """Number of combinations per combination type, without building witnesses.

@@ -15,7 +15,9 @@ use immobilize::closure::{check_batch, check_grasp, BatchOptions, BatchResult, C
 
 /// Grasps per GIL-free stretch of a batch check.
 const BATCH_CHUNK: usize = 1 << 16;
-use immobilize::enumerate::{count_form_polygon, enumerate_form_polygon, FormGrasp, FormOptions};
+use immobilize::enumerate::{
+    count_form_polygon, enumerate_form_polygon, enumerate_form_polygon_batched, FormGrasp, FormOptions,
+};
 use immobilize::io::{RecordFormat, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
 use immobilize::part::{Feature, Finger, FingerError, Orientation, Polygon as EnginePolygon};
@@ -300,6 +302,45 @@ impl Polygon {
 
     /// Every minimal (or, with `include_redundant`, every) form-closure combination of at
     /// most `max_fingers` fingers, as flat arrays (see docs/binding-contract.md).
+    #[pyo3(signature = (include_redundant, max_fingers, batch_size))]
+    fn iter_form(&self, include_redundant: bool, max_fingers: usize, batch_size: usize) -> FormBatches {
+        let opts =
+            FormOptions { max_fingers, include_redundant, witnesses: true, fast_routines: true, bit_tables: true };
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Vec<FormGrasp>, String>>(2);
+        let part = self.inner.clone();
+        let batch_size = batch_size.max(1);
+        std::thread::spawn(move || {
+            let mut pending: Vec<FormGrasp> = Vec::new();
+            let gone = || std::io::Error::new(std::io::ErrorKind::BrokenPipe, "iterator dropped");
+            let r = in_fork_safe_pool(|| {
+                enumerate_form_polygon_batched(
+                    &part,
+                    opts,
+                    |gs| {
+                        pending.extend_from_slice(gs);
+                        while pending.len() >= batch_size {
+                            let rest = pending.split_off(batch_size);
+                            tx.send(Ok(std::mem::replace(&mut pending, rest))).map_err(|_| gone())?;
+                        }
+                        Ok(())
+                    },
+                    |_, _| true,
+                )
+            });
+            match r {
+                Ok(()) if !pending.is_empty() => {
+                    let _ = tx.send(Ok(pending));
+                }
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+                Err(e) => {
+                    let _ = tx.send(Err(e.to_string()));
+                }
+            }
+        });
+        FormBatches { rx: std::sync::Mutex::new(rx) }
+    }
+
     #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true))]
     fn enumerate_form<'py>(
         &self,
@@ -315,42 +356,7 @@ impl Polygon {
             in_fork_safe_pool(|| enumerate_form_polygon(&self.inner, opts, |g| Ok(rows.push(g)), |_, _| true))
         })
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        let g = rows.len();
-        let mut feat = vec![-1i64; g * 4];
-        let mut isv = vec![false; g * 4];
-        let mut t = vec![f64::NAN; g * 4];
-        let mut fingers = vec![0u8; g];
-        let mut redundant = vec![false; g];
-        let mut rounded = vec![false; g];
-        for (r, row) in rows.iter().enumerate() {
-            fingers[r] = row.features.len() as u8;
-            redundant[r] = row.redundant;
-            for (j, f) in row.features.iter().enumerate() {
-                match *f {
-                    Feature::Edge(e) => feat[r * 4 + j] = e as i64,
-                    Feature::Vertex(v) => {
-                        feat[r * 4 + j] = v as i64;
-                        isv[r * 4 + j] = true;
-                    }
-                }
-            }
-            for (j, f) in row.witness.iter().enumerate() {
-                if let Finger::Edge { t: tp, .. } = f {
-                    t[r * 4 + j] = tp.value();
-                    if !tp.is_double() {
-                        rounded[r] = true;
-                    }
-                }
-            }
-        }
-        let d = PyDict::new(py);
-        d.set_item("features", feat.into_pyarray(py).reshape([g, 4])?)?;
-        d.set_item("is_vertex", isv.into_pyarray(py).reshape([g, 4])?)?;
-        d.set_item("t", t.into_pyarray(py).reshape([g, 4])?)?;
-        d.set_item("fingers", fingers.into_pyarray(py))?;
-        d.set_item("redundant", redundant.into_pyarray(py))?;
-        d.set_item("t_rounded", rounded.into_pyarray(py))?;
-        Ok(d)
+        grasp_columns(py, &rows)
     }
 
     /// Counts of form-closure combinations per combination type (no witnesses built).
@@ -398,10 +404,10 @@ impl Polygon {
         let result = py.detach(|| -> std::io::Result<u64> {
             let mut w = RecordWriter::new(sink, fmt)?;
             in_fork_safe_pool(|| {
-                enumerate_form_polygon(
+                enumerate_form_polygon_batched(
                     &self.inner,
                     opts,
-                    |g| w.form(&g),
+                    |gs| w.form_batch(gs),
                     |done, total| {
                         Python::attach(|py| {
                             if py.check_signals().is_err() {
@@ -446,9 +452,81 @@ impl Polygon {
     }
 }
 
+/// The numpy columns of a list of grasps (see `Polygon.enumerate`).
+fn grasp_columns<'py>(py: Python<'py>, rows: &[FormGrasp]) -> PyResult<Bound<'py, PyDict>> {
+    let g = rows.len();
+    let mut feat = vec![-1i64; g * 4];
+    let mut isv = vec![false; g * 4];
+    let mut t = vec![f64::NAN; g * 4];
+    let mut fingers = vec![0u8; g];
+    let mut redundant = vec![false; g];
+    let mut rounded = vec![false; g];
+    for (r, row) in rows.iter().enumerate() {
+        fingers[r] = row.features.len() as u8;
+        redundant[r] = row.redundant;
+        for (j, f) in row.features.iter().enumerate() {
+            match *f {
+                Feature::Edge(e) => feat[r * 4 + j] = e as i64,
+                Feature::Vertex(v) => {
+                    feat[r * 4 + j] = v as i64;
+                    isv[r * 4 + j] = true;
+                }
+            }
+        }
+        for (j, f) in row.witness.iter().enumerate() {
+            if let Finger::Edge { t: tp, .. } = f {
+                t[r * 4 + j] = tp.value();
+                if !tp.is_double() {
+                    rounded[r] = true;
+                }
+            }
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("features", feat.into_pyarray(py).reshape([g, 4])?)?;
+    d.set_item("is_vertex", isv.into_pyarray(py).reshape([g, 4])?)?;
+    d.set_item("t", t.into_pyarray(py).reshape([g, 4])?)?;
+    d.set_item("fingers", fingers.into_pyarray(py))?;
+    d.set_item("redundant", redundant.into_pyarray(py))?;
+    d.set_item("t_rounded", rounded.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Batches of grasps from an enumeration running on its own thread: at most two batches
+/// wait in the channel, so memory stays flat however many grasps there are; dropping the
+/// iterator stops the enumeration.
+#[pyclass(module = "immobilize._core")]
+struct FormBatches {
+    rx: std::sync::Mutex<std::sync::mpsc::Receiver<Result<Vec<FormGrasp>, String>>>,
+}
+
+#[pymethods]
+impl FormBatches {
+    fn __iter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __next__<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        use std::sync::mpsc::RecvTimeoutError;
+        loop {
+            let got = py.detach(|| {
+                let rx = self.rx.lock().expect("not poisoned");
+                rx.recv_timeout(std::time::Duration::from_millis(100))
+            });
+            match got {
+                Ok(Ok(rows)) => return grasp_columns(py, &rows).map(Some),
+                Ok(Err(msg)) => return Err(PyValueError::new_err(msg)),
+                Err(RecvTimeoutError::Timeout) => py.check_signals()?,
+                Err(RecvTimeoutError::Disconnected) => return Ok(None),
+            }
+        }
+    }
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Polygon>()?;
+    m.add_class::<FormBatches>()?;
     m.add("InvalidPartError", m.py().get_type::<InvalidPartError>())?;
     m.add("InvalidGraspError", m.py().get_type::<InvalidGraspError>())?;
     m.add("MAX_FINGERS", immobilize::closure::MAX_FINGERS)?;

@@ -621,6 +621,41 @@ impl NormalTable<'_> {
                 rays[ia].iter().zip(&rays[ib]).zip(&mu0).map(|((x, y), z)| x + s * y + 0.01 * z).collect(),
             );
         }
+        if has_edge && !good(&best, 0.2) {
+            // The lemma's construction (as in `form_closure_witness`, in doubles): a ray
+            // with L < 0 and one with H > 0, nudged into the open cone, and their
+            // combination with L < 0 < H. It finds the thin combinations whose
+            // placements all lie near a vertex.
+            let most = |f: &dyn Fn(&[f64]) -> f64| {
+                rays.iter().map(|r| (f(r), r)).fold(None, |b: Option<(f64, &Vec<f64>)>, x| match b {
+                    Some(b) if b.0 >= x.0 => Some(b),
+                    _ => Some(x),
+                })
+            };
+            if let (Some((ln, rm)), Some((hp, rp))) = (most(&|r| -lo(r)), most(&|r| hi(r))) {
+                if ln > 0.0 && hp > 0.0 {
+                    let mut eps = 1.0;
+                    for _ in 0..40 {
+                        let m1: Vec<f64> = rm.iter().zip(&mu0).map(|(x, y)| x + eps * y).collect();
+                        let m2: Vec<f64> = rp.iter().zip(&mu0).map(|(x, y)| x + eps * y).collect();
+                        let (l1, h1, l2, h2) = (lo(&m1), hi(&m1), lo(&m2), hi(&m2));
+                        if l1 < 0.0 && h2 > 0.0 {
+                            if h1 > 0.0 {
+                                consider(&mut best, m1);
+                            } else if l2 < 0.0 {
+                                consider(&mut best, m2);
+                            } else {
+                                let lower = -h1 / h2;
+                                let s = if l2 == 0.0 { lower + 1.0 } else { 0.5 * (lower - l1 / l2) };
+                                consider(&mut best, m1.iter().zip(&m2).map(|(x, y)| x + s * y).collect());
+                            }
+                            break;
+                        }
+                        eps *= 0.25;
+                    }
+                }
+            }
+        }
         for ra in &rays {
             if good(&best, 0.2) {
                 break;

@@ -2,28 +2,35 @@
 //! form-closure grasp of a simple polygon (thesis chapter 3, and every combination type
 //! beyond it: two fingers on one edge, a concave vertex with three edges, ...).
 //!
-//! **Current algorithm: the candidate loop.** Every multiset of features (an edge at
-//! most twice, a concave vertex at most once; a third finger on a straight edge never
-//! helps, two at one vertex add nothing) is decided by the exact O(k^3) circuit test of
-//! [`super::combination`], in parallel, from a table of filtered normals; a multiset is
-//! *redundant* when a proper sub-multiset already admits form closure. Candidates are
-//! pruned only by proofs. This is exact and complete but visits all O((n+m)^4)
-//! candidates; the output-sensitive screen/intersection-search algorithms of chapter 3
-//! (and the rectilinear routines of section 3.3) replace it type by type, and it stays
-//! as the baseline they are measured against.
+//! **Algorithm.** Sizes 2, 3, 4 in turn (the minimal admitted combinations of the
+//! smaller sizes decide redundancy of the larger ones). For each size, every type
+//! (vertices, edges):
 //!
-//! **Rectilinear polygons** get their four-edge grasps from the sorted-list products of
-//! section 3.3.1 ([`super::form_rectilinear`]), chosen automatically: counted from class
-//! sizes in O(n log n) and enumerated in time proportional to the output.
+//! - four edges of a **rectilinear** part: the sorted-list products of section 3.3.1
+//!   ([`super::form_rectilinear`]), counted from class sizes in O(n log n) and enumerated
+//!   in output time;
+//! - four edges of **other parts without antiparallel edges** (up to 640 edges): the edge
+//!   triples ([`super::form_four_edges`]), O(n^3) triple tests and then output time;
+//! - **every other type** (every type with a concave vertex, and four edges on the
+//!   remaining parts): the angular walks of [`super::form_walk`], which generate only
+//!   candidates whose normals can positively span the plane, cut prefixes that already
+//!   contain an admitted combination, and decide the last feature from precomputed
+//!   circuit tables on parts of up to 450 force directions.
 //!
-//! **Other parts without antiparallel edges** (and up to 640 edges) get their four-edge
-//! grasps from the edge triples ([`super::form_four_edges`]): O(n^3) triple tests, then
-//! time proportional to the output.
+//! A multiset (an edge at most twice, a concave vertex at most once; a third finger on a
+//! straight edge never helps, two at one vertex add nothing) is *redundant* when a
+//! proper sub-multiset admits form closure. Every cut is a proof.
 //!
-//! Output order is deterministic: by number of fingers, then lexicographically by the
-//! sorted features (edges before vertices, by index), except that where one of the two
-//! routines above applies, the four-edge grasps come first among the four-finger ones,
-//! in the order that routine produces them.
+//! **The candidate loop** (`fast_routines: false`) decides every multiset with the exact
+//! O(k^3) circuit test of [`super::combination`]: the straightforward baseline the
+//! routines above are measured and tested against.
+//!
+//! Output order is deterministic (the same part and options give the same records in
+//! the same order, whatever the number of threads): by number of fingers; within a
+//! size, four-edge grasps first, then by type with more vertices later (one vertex and
+//! three edges, two and two, ...); within a type, in the order of the routine: the
+//! first vertex by index, then edges in the angular order of their normals. The
+//! candidate loop lists each size lexicographically by sorted features instead.
 
 use std::collections::HashSet;
 
@@ -193,6 +200,37 @@ pub fn enumerate_form_polygon(
     progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
     run(part, opts, false, None, emit, progress)
+}
+
+/// [`enumerate_form_polygon`] delivering the grasps in order, a batch at a time, so that
+/// the caller can render them in parallel.
+pub fn enumerate_form_polygon_batched(
+    part: &Polygon,
+    opts: FormOptions,
+    mut emit_batch: impl FnMut(&[FormGrasp]) -> std::io::Result<()>,
+    progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<()> {
+    const BATCH: usize = 4096;
+    let mut pending: Vec<FormGrasp> = Vec::with_capacity(BATCH);
+    run(
+        part,
+        opts,
+        false,
+        None,
+        |g| {
+            pending.push(g);
+            if pending.len() >= BATCH {
+                emit_batch(&pending)?;
+                pending.clear();
+            }
+            Ok(())
+        },
+        progress,
+    )?;
+    if !pending.is_empty() {
+        emit_batch(&pending)?;
+    }
+    Ok(())
 }
 
 /// Counts per combination type (see [`combination_type`]), without witnesses; four-edge

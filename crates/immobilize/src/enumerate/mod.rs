@@ -11,4 +11,7 @@ pub mod form_rectilinear;
 pub mod form_walk;
 
 pub use combination::{admits_form_closure, form_closure_witness, validate_features, NormalTable};
-pub use form_polygon::{combination_type, count_form_polygon, enumerate_form_polygon, FormGrasp, FormOptions};
+pub use form_polygon::{
+    combination_type, count_form_polygon, enumerate_form_polygon, enumerate_form_polygon_batched, FormGrasp,
+    FormOptions,
+};

@@ -1,7 +1,7 @@
 use std::io::{self, Write};
 
 use crate::enumerate::FormGrasp;
-use crate::part::Finger;
+use crate::part::{Feature, Finger};
 
 /// Output format of grasp records.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,13 +30,122 @@ pub struct RecordWriter<W: Write> {
     written: u64,
 }
 
-/// Shortest text that reads back as the same double (Rust's `{}` for f64 round-trips).
-fn num(x: f64) -> String {
-    let s = format!("{x}");
-    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
-        s
-    } else {
-        format!("{s}.0")
+/// Shortest text that reads back as the same double (Rust's `{}` for f64 round-trips),
+/// with a `.0` where it would read as an integer.
+fn num(out: &mut Vec<u8>, x: f64) {
+    let start = out.len();
+    let _ = write!(out, "{x}");
+    if !out[start..].iter().any(|&c| c == b'.' || c == b'e' || c == b'i' || c == b'N') {
+        out.extend_from_slice(b".0");
+    }
+}
+
+fn uint(out: &mut Vec<u8>, mut x: usize) {
+    let mut digits = [0u8; 20];
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (x % 10) as u8;
+        x /= 10;
+        if x == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&digits[i..]);
+}
+
+fn feature(out: &mut Vec<u8>, f: &Feature) {
+    let (c, i) = match *f {
+        Feature::Edge(i) => (b'e', i),
+        Feature::Vertex(i) => (b'v', i),
+    };
+    out.push(c);
+    uint(out, i);
+}
+
+impl RecordFormat {
+    /// Appends one form-closure record (with its newline) to `out`.
+    pub fn render(self, g: &FormGrasp, out: &mut Vec<u8>) {
+        let boolean = |b: bool| if b { &b"true"[..] } else { &b"false"[..] };
+        match self {
+            RecordFormat::Jsonl => {
+                out.extend_from_slice(b"{\"kind\": \"form\", \"features\": [");
+                for (i, f) in g.features.iter().enumerate() {
+                    if i > 0 {
+                        out.extend_from_slice(b", ");
+                    }
+                    out.push(b'"');
+                    feature(out, f);
+                    out.push(b'"');
+                }
+                out.extend_from_slice(b"], \"fingers\": ");
+                uint(out, g.features.len());
+                out.extend_from_slice(b", \"redundant\": ");
+                out.extend_from_slice(boolean(g.redundant));
+                out.extend_from_slice(b", \"witness\": [");
+                for (i, f) in g.witness.iter().enumerate() {
+                    if i > 0 {
+                        out.extend_from_slice(b", ");
+                    }
+                    match f {
+                        Finger::Vertex { vertex } => {
+                            out.extend_from_slice(b"{\"feature\": \"v");
+                            uint(out, *vertex);
+                            out.extend_from_slice(b"\"}");
+                        }
+                        Finger::Edge { edge, t } => {
+                            out.extend_from_slice(b"{\"feature\": \"e");
+                            uint(out, *edge);
+                            out.extend_from_slice(b"\", \"t\": ");
+                            num(out, t.value());
+                            if !t.is_double() {
+                                out.extend_from_slice(b", \"t_exact\": \"");
+                                out.extend_from_slice(t.to_fraction_string().as_bytes());
+                                out.push(b'"');
+                            }
+                            out.push(b'}');
+                        }
+                    }
+                }
+                out.extend_from_slice(b"]}\n");
+            }
+            RecordFormat::Csv => {
+                out.extend_from_slice(b"form,");
+                for (i, f) in g.features.iter().enumerate() {
+                    if i > 0 {
+                        out.push(b' ');
+                    }
+                    feature(out, f);
+                }
+                out.push(b',');
+                uint(out, g.features.len());
+                out.push(b',');
+                out.extend_from_slice(boolean(g.redundant));
+                out.push(b',');
+                for (i, f) in g.witness.iter().enumerate() {
+                    if i > 0 {
+                        out.push(b' ');
+                    }
+                    match f {
+                        Finger::Vertex { vertex } => {
+                            out.push(b'v');
+                            uint(out, *vertex);
+                        }
+                        Finger::Edge { edge, t } => {
+                            out.push(b'e');
+                            uint(out, *edge);
+                            out.push(b':');
+                            if t.is_double() {
+                                num(out, t.value());
+                            } else {
+                                out.extend_from_slice(t.to_fraction_string().as_bytes());
+                            }
+                        }
+                    }
+                }
+                out.push(b'\n');
+            }
+        }
     }
 }
 
@@ -56,61 +165,30 @@ impl<W: Write> RecordWriter<W> {
     /// One form-closure record.
     pub fn form(&mut self, g: &FormGrasp) -> io::Result<()> {
         self.written += 1;
-        let o = &mut self.out;
-        match self.format {
-            RecordFormat::Jsonl => {
-                o.write_all(b"{\"kind\": \"form\", \"features\": [")?;
-                for (i, f) in g.features.iter().enumerate() {
-                    if i > 0 {
-                        o.write_all(b", ")?;
-                    }
-                    write!(o, "\"{f}\"")?;
+        let mut buf = Vec::with_capacity(256);
+        self.format.render(g, &mut buf);
+        self.out.write_all(&buf)
+    }
+
+    /// A batch of records, rendered in parallel and written in order.
+    pub fn form_batch(&mut self, gs: &[FormGrasp]) -> io::Result<()> {
+        use rayon::prelude::*;
+        let format = self.format;
+        let parts: Vec<Vec<u8>> = gs
+            .par_chunks(256)
+            .map(|c| {
+                let mut buf = Vec::with_capacity(c.len() * 160);
+                for g in c {
+                    format.render(g, &mut buf);
                 }
-                write!(o, "], \"fingers\": {}, \"redundant\": {}, \"witness\": [", g.features.len(), g.redundant)?;
-                for (i, f) in g.witness.iter().enumerate() {
-                    if i > 0 {
-                        o.write_all(b", ")?;
-                    }
-                    match f {
-                        Finger::Vertex { vertex } => write!(o, "{{\"feature\": \"v{vertex}\"}}")?,
-                        Finger::Edge { edge, t } => {
-                            write!(o, "{{\"feature\": \"e{edge}\", \"t\": {}", num(t.value()))?;
-                            if !t.is_double() {
-                                write!(o, ", \"t_exact\": \"{}\"", t.to_fraction_string())?;
-                            }
-                            o.write_all(b"}")?;
-                        }
-                    }
-                }
-                o.write_all(b"]}\n")
-            }
-            RecordFormat::Csv => {
-                o.write_all(b"form,")?;
-                for (i, f) in g.features.iter().enumerate() {
-                    if i > 0 {
-                        o.write_all(b" ")?;
-                    }
-                    write!(o, "{f}")?;
-                }
-                write!(o, ",{},{},", g.features.len(), g.redundant)?;
-                for (i, f) in g.witness.iter().enumerate() {
-                    if i > 0 {
-                        o.write_all(b" ")?;
-                    }
-                    match f {
-                        Finger::Vertex { vertex } => write!(o, "v{vertex}")?,
-                        Finger::Edge { edge, t } => {
-                            if !t.is_double() {
-                                write!(o, "e{edge}:{}", t.to_fraction_string())?
-                            } else {
-                                write!(o, "e{edge}:{}", num(t.value()))?
-                            }
-                        }
-                    }
-                }
-                o.write_all(b"\n")
-            }
+                buf
+            })
+            .collect();
+        self.written += gs.len() as u64;
+        for p in parts {
+            self.out.write_all(&p)?;
         }
+        Ok(())
     }
 
     pub fn finish(mut self) -> io::Result<u64> {
