@@ -1,7 +1,8 @@
 """Output-size families of thesis chapter 3: parts whose concave vertices never pair up
 and parts where Theta(m^2) pairs of concave vertices hold the part alone (Figure 3.5),
-and parts with Theta(m n^2) combinations of a concave vertex and two edges and
-Theta(m^2 n) of two concave vertices and an edge (Figures 3.7(b), 3.9(b)).
+parts with Theta(m n^2) combinations of a concave vertex and two edges and Theta(m^2 n)
+of two concave vertices and an edge (Figures 3.7(b), 3.9(b)), and parts with many
+concave vertices none of which pairs up, with or without an edge (Figure 3.9(a)).
 Counts come from the engine and are checked against the brute-force reference on the
 small members."""
 
@@ -73,19 +74,35 @@ def test_families_agree_with_the_reference(P):
     assert len(ref) == _vertex_pairs(Polygon(P))
 
 
-def notched_wedge(m: int, k: int, slope: float = 1.25) -> list[tuple[float, float]]:
+def notched_wedge(m: int, k: int) -> list[tuple[float, float]]:
     """Figures 3.7(b) and 3.9(b): a tall part whose bottom and top are chains of k edges
-    with inward normals (-1, 0.8) and (-1, -0.8) (up to length), and whose left side
-    carries m V-notches, concave vertices with normals (1, 1) and (1, -1). Almost every
-    notch holds the part with one edge of each chain (Theta(m k^2) combinations of a
-    concave vertex and two edges), and almost every two notches with one chain edge
-    (Theta(m^2 k) combinations of two concave vertices and an edge), while no two notches
-    hold it alone: their forces all push right."""
-    width, tall = 10.0, 30.0
-    h = slope * width
-    v = [(i * width / k, i * h / k) for i in range(k + 1)]
-    v += [(width - i * width / k, h + tall + i * h / k) for i in range(1, k + 1)]
-    top = 2 * h + tall
+    with inward normals along (-5, 4) and (-5, -4), and whose left side carries m
+    V-notches, concave vertices with normals along (1, 1) and (1, -1). Almost every notch
+    holds the part with one edge of each chain (Theta(m k^2) combinations of a concave
+    vertex and two edges), and almost every two notches with one chain edge (Theta(m^2 k)
+    combinations of two concave vertices and an edge), while no two notches hold it
+    alone: their forces all push right. Chains on integer points, so that they are
+    exactly straight."""
+    tall = 12 * k
+    v = [(4.0 * i, 5.0 * i) for i in range(k + 1)]
+    v += [(4.0 * (k - i), 5.0 * k + tall + 5.0 * i) for i in range(1, k + 1)]
+    top = 10 * k + tall
+    d = top / (2 * m + 1)
+    for j in range(m):
+        y = top - d * (2 * j + 1)
+        v += [(0.0, y + d / 2), (d / 2, y), (0.0, y - d / 2)]
+    return v
+
+
+def pointed_wedge(m: int, k: int) -> list[tuple[float, float]]:
+    """Figure 3.9(a): m V-notches on the left (normals along (1, 1) and (1, -1)) of a
+    wedge pointing right whose two chains of k edges have normals along (-5, 6) and
+    (-5, -6). No normal of the part lies strictly inside the cone opposite to the
+    notches' (within 45 degrees of (-1, 0)), so neither two notches nor two notches and
+    an edge can ever span the plane of forces: no such combination holds the part."""
+    v = [(6.0 * i, 5.0 * i) for i in range(k + 1)]
+    v += [(6.0 * (k - i), 5.0 * k + 5.0 * i) for i in range(1, k + 1)]
+    top = 10 * k
     d = top / (2 * m + 1)
     for j in range(m):
         y = top - d * (2 * j + 1)
@@ -117,11 +134,20 @@ def test_notched_wedge_two_vertices_and_an_edge_grow_as_m_squared_k():
     assert _counts(notched_wedge(8, 16)).get("2v+1e", 0) >= 1.6 * base
 
 
-def test_notched_wedge_agrees_with_the_reference():
-    P = notched_wedge(3, 3)
+@pytest.mark.parametrize("m,k", [(2, 2), (6, 4), (12, 8), (24, 4)])
+def test_pointed_wedge_has_no_two_vertex_combination(m, k):
+    part = Polygon(pointed_wedge(m, k))
+    assert len(part.concave_vertices) == m
+    c = _counts(pointed_wedge(m, k))
+    assert c.get("2v", 0) == 0 and c.get("2v+1e", 0) == 0 and c.get("3v", 0) == 0
+    assert c.get("1v+2e", 0) > 0  # the notches still work with two edges
+
+
+@pytest.mark.parametrize("P", [notched_wedge(3, 3), pointed_wedge(3, 2)])
+def test_wedges_agree_with_the_reference(P):
     ref = {}
     for ms, red, _ in FormReference(P).enumerate(3, False, False):
         if not red:
             ref[combination_type(ms)] = ref.get(combination_type(ms), 0) + 1
     assert _counts(P) == ref
-    assert ref.get("1v+2e", 0) > 0 and ref.get("2v+1e", 0) > 0
+    assert ref.get("1v+2e", 0) > 0
