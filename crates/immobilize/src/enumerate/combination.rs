@@ -534,11 +534,11 @@ impl NormalTable<'_> {
 
     fn float_witness(&self, features: &[Feature], confirm: &dyn Fn(&[Finger]) -> bool) -> Option<Vec<Finger>> {
         // (nx, ny, lo, hi, feature index)
-        let mut ns: Vec<(f64, f64, f64, f64, usize)> = Vec::new();
+        let mut ns: Vec<(f64, f64, f64, f64, usize)> = Vec::with_capacity(8);
         for (k, f) in features.iter().enumerate() {
-            let src: Vec<&Normal<Approx>> = match *f {
-                Feature::Edge(i) => vec![&self.edges[i]],
-                Feature::Vertex(v) => self.vertices[v].iter().collect(),
+            let src: &[Normal<Approx>] = match *f {
+                Feature::Edge(i) => std::slice::from_ref(&self.edges[i]),
+                Feature::Vertex(v) => &self.vertices[v],
             };
             for x in src {
                 ns.push((x.n[0].v, x.n[1].v, x.lo.v, x.hi.v, k));
@@ -546,8 +546,8 @@ impl NormalTable<'_> {
         }
         let k = ns.len();
         let cross = |i: usize, j: usize| ns[i].0 * ns[j].1 - ns[i].1 * ns[j].0;
-        let mut rays: Vec<Vec<f64>> = Vec::new();
-        let mut push = |mut r: Vec<f64>| {
+        let mut rays: Vec<[f64; 8]> = Vec::with_capacity(16);
+        let mut push = |mut r: [f64; 8]| {
             let s: f64 = r.iter().sum();
             r.iter_mut().for_each(|x| *x /= s);
             rays.push(r);
@@ -556,7 +556,7 @@ impl NormalTable<'_> {
             for j in i + 1..k {
                 let dot = ns[i].0 * ns[j].0 + ns[i].1 * ns[j].1;
                 if cross(i, j) == 0.0 && dot < 0.0 {
-                    let mut r = vec![0.0; k];
+                    let mut r = [0.0; 8];
                     r[i] = ns[j].0.hypot(ns[j].1);
                     r[j] = ns[i].0.hypot(ns[i].1);
                     push(r);
@@ -564,7 +564,7 @@ impl NormalTable<'_> {
                 for l in j + 1..k {
                     let (a, b, c) = (cross(j, l), cross(l, i), cross(i, j));
                     if (a > 0.0 && b > 0.0 && c > 0.0) || (a < 0.0 && b < 0.0 && c < 0.0) {
-                        let mut r = vec![0.0; k];
+                        let mut r = [0.0; 8];
                         r[i] = a.abs();
                         r[j] = b.abs();
                         r[l] = c.abs();
@@ -578,15 +578,15 @@ impl NormalTable<'_> {
         }
         let lo = |m: &[f64]| m.iter().zip(&ns).map(|(w, x)| w * x.2).sum::<f64>();
         let hi = |m: &[f64]| m.iter().zip(&ns).map(|(w, x)| w * x.3).sum::<f64>();
-        let mut mu0 = vec![0.0; k];
+        let mut mu0 = [0.0; 8];
         for r in &rays {
             mu0.iter_mut().zip(r).for_each(|(m, w)| *m += w / rays.len() as f64);
         }
         let has_edge = features.iter().any(|f| matches!(f, Feature::Edge(_)));
         // Candidate equilibria: rays and pairs of rays, nudged into the open cone; keep
         // the one whose common torque position theta is nearest the middle.
-        let mut best: Option<(f64, Vec<f64>)> = None;
-        let consider = |best: &mut Option<(f64, Vec<f64>)>, m: Vec<f64>| {
+        let mut best: Option<(f64, [f64; 8])> = None;
+        let consider = |best: &mut Option<(f64, [f64; 8])>, m: [f64; 8]| {
             let (l, h) = (lo(&m), hi(&m));
             let theta = if has_edge { -l / (h - l) } else { 0.5 };
             if has_edge && !(theta > 0.0 && theta < 1.0) {
@@ -599,8 +599,8 @@ impl NormalTable<'_> {
         };
         // Cheapest candidates first; stop as soon as one is well inside (theta within
         // [0.2, 0.8], then [0.1, 0.9]): most combinations need only the first phase.
-        let good = |b: &Option<(f64, Vec<f64>)>, at: f64| b.as_ref().is_some_and(|b| b.0 >= at);
-        consider(&mut best, mu0.clone());
+        let good = |b: &Option<(f64, [f64; 8])>, at: f64| b.as_ref().is_some_and(|b| b.0 >= at);
+        consider(&mut best, mu0);
         // The rays with the most negative and the most positive L + H: their
         // combination with L + H = 0 puts theta at 1/2.
         let sum = |r: &[f64]| lo(r) + hi(r);
@@ -616,10 +616,7 @@ impl NormalTable<'_> {
         let (sa, sb) = (sum(&rays[ia]), sum(&rays[ib]));
         if sa < 0.0 && sb > 0.0 {
             let s = -sa / sb;
-            consider(
-                &mut best,
-                rays[ia].iter().zip(&rays[ib]).zip(&mu0).map(|((x, y), z)| x + s * y + 0.01 * z).collect(),
-            );
+            consider(&mut best, lin(&lin(&rays[ia], &rays[ib], s), &mu0, 0.01));
         }
         if has_edge && !good(&best, 0.2) {
             // The lemma's construction (as in `form_closure_witness`, in doubles): a ray
@@ -627,7 +624,7 @@ impl NormalTable<'_> {
             // combination with L < 0 < H. It finds the thin combinations whose
             // placements all lie near a vertex.
             let most = |f: &dyn Fn(&[f64]) -> f64| {
-                rays.iter().map(|r| (f(r), r)).fold(None, |b: Option<(f64, &Vec<f64>)>, x| match b {
+                rays.iter().map(|r| (f(r), r)).fold(None, |b: Option<(f64, &[f64; 8])>, x| match b {
                     Some(b) if b.0 >= x.0 => Some(b),
                     _ => Some(x),
                 })
@@ -636,8 +633,8 @@ impl NormalTable<'_> {
                 if ln > 0.0 && hp > 0.0 {
                     let mut eps = 1.0;
                     for _ in 0..40 {
-                        let m1: Vec<f64> = rm.iter().zip(&mu0).map(|(x, y)| x + eps * y).collect();
-                        let m2: Vec<f64> = rp.iter().zip(&mu0).map(|(x, y)| x + eps * y).collect();
+                        let m1 = lin(rm, &mu0, eps);
+                        let m2 = lin(rp, &mu0, eps);
                         let (l1, h1, l2, h2) = (lo(&m1), hi(&m1), lo(&m2), hi(&m2));
                         if l1 < 0.0 && h2 > 0.0 {
                             if h1 > 0.0 {
@@ -647,7 +644,7 @@ impl NormalTable<'_> {
                             } else {
                                 let lower = -h1 / h2;
                                 let s = if l2 == 0.0 { lower + 1.0 } else { 0.5 * (lower - l1 / l2) };
-                                consider(&mut best, m1.iter().zip(&m2).map(|(x, y)| x + s * y).collect());
+                                consider(&mut best, lin(&m1, &m2, s));
                             }
                             break;
                         }
@@ -661,7 +658,7 @@ impl NormalTable<'_> {
                 break;
             }
             for eps in [0.05, 0.5] {
-                consider(&mut best, ra.iter().zip(&mu0).map(|(x, y)| x + eps * y).collect());
+                consider(&mut best, lin(ra, &mu0, eps));
             }
         }
         if !good(&best, 0.2) {
@@ -671,10 +668,7 @@ impl NormalTable<'_> {
                     let (la, ha, lb, hb) = (lo(ra), hi(ra), lo(rb), hi(rb));
                     let s = -(la + ha) / (lb + hb);
                     if s.is_finite() && s > 0.0 {
-                        consider(
-                            &mut best,
-                            ra.iter().zip(rb).zip(&mu0).map(|((x, y), z)| x + s * y + 0.01 * z).collect(),
-                        );
+                        consider(&mut best, lin(&lin(ra, rb, s), &mu0, 0.01));
                     }
                 }
             }
@@ -686,10 +680,7 @@ impl NormalTable<'_> {
                 for rb in &rays[a + 1..] {
                     for k in -12..=12 {
                         let s = 2f64.powi(k);
-                        consider(
-                            &mut best,
-                            ra.iter().zip(rb).zip(&mu0).map(|((x, y), z)| x + s * y + 0.01 * z).collect(),
-                        );
+                        consider(&mut best, lin(&lin(ra, rb, s), &mu0, 0.01));
                     }
                 }
             }
@@ -749,6 +740,11 @@ impl NormalTable<'_> {
         }
         None
     }
+}
+
+/// `a + s b`, componentwise.
+fn lin(a: &[f64; 8], b: &[f64; 8], s: f64) -> [f64; 8] {
+    std::array::from_fn(|i| a[i] + s * b[i])
 }
 
 /// The nearest placement with double parameters that the exact test confirms, searched
