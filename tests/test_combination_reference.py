@@ -46,11 +46,33 @@ def _core_tuple(name):
     return (name[0], int(name[1:]))
 
 
+def _small_random(seed=20261213):
+    """More small random star-shaped and orthogonal parts and combs (at most MAX_N
+    vertices), a third of them clockwise."""
+    import random
+    from reference.polygons import comb, polygon, polyomino, star, star_int
+    rng = random.Random(seed)
+    gens = [lambda r: star(r, n=r.randint(5, MAX_N)), lambda r: star_int(r, n=r.randint(5, MAX_N)),
+            lambda r: polyomino(r, cells=r.randint(3, 5)), lambda r: comb(r, teeth=2, saw=r.random() < 0.5)]
+    out = []
+    k = 0
+    while len(out) < 48:
+        P = polygon(gens[k % len(gens)], rng.randrange(2 ** 32))
+        if 6 <= len(P) <= MAX_N:
+            out.append((f"small-{k}", P[::-1] if k % 3 == 1 else P))
+        k += 1
+    return out
+
+
 def _population():
     from test_enumerate_reference_selftest import L_SHAPE, PLUS, THREE_NOTCH
     # Hand-made parts for the vertex-heavy types (2v, 3v) random parts rarely have.
     extra = [("L", L_SHAPE), ("plus", PLUS), ("three-notch", THREE_NOTCH)]
-    return [(name, P) for name, P in population() if len(P) <= MAX_N] + extra
+    return [(name, P) for name, P in population() if len(P) <= MAX_N] + _small_random() + extra
+
+
+def test_population_is_large_enough():
+    assert len(_population()) >= 100
 
 
 @pytest.mark.parametrize("name,P", _population(), ids=lambda x: x if isinstance(x, str) else "")

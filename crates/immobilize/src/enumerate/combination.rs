@@ -524,12 +524,57 @@ impl NormalTable<'_> {
     /// intervals, confirmed by the exact test; else the exact rational construction,
     /// rounded and nudged to doubles; else the exact rational placement itself.
     pub fn witness(&self, features: &[Feature]) -> Vec<Finger> {
-        let confirm = |f: &[Finger]| spans(&WrenchSet::new(self.part, f, None));
+        let confirm = |f: &[Finger]| spans(&self.frictionless_set(f));
         if let Some(f) = self.float_witness(features, &confirm) {
             return f;
         }
         let exact = form_closure_witness(self.part, features).expect("admitted combination has a witness");
         round_to_doubles(&exact, &confirm).unwrap_or(exact)
+    }
+
+    /// [`WrenchSet::new`] without friction, its filtered values taken from the table
+    /// (the normal and the torques at the edge's ends are already there).
+    fn frictionless_set(&self, fingers: &[Finger]) -> WrenchSet {
+        use crate::wrench::{Generator, GeneratorSource, PointOfApplication};
+        let part = self.part;
+        let (n, sigma) = (part.len(), part.sigma());
+        let mut gens = Vec::with_capacity(fingers.len() * 2);
+        for (k, f) in fingers.iter().enumerate() {
+            match f {
+                Finger::Edge { edge, t } => {
+                    let x = &self.edges[*edge];
+                    let (ta, tb) = if sigma > 0.0 { (x.lo, x.hi) } else { (x.hi, x.lo) };
+                    let tau = ta.add(t.approx().mul(tb.add(ta.neg())));
+                    let (a, b) = part.edge(*edge);
+                    let source = GeneratorSource {
+                        a,
+                        b,
+                        sigma,
+                        point: PointOfApplication::OnEdge(t.clone()),
+                        friction: None,
+                        finger: k,
+                    };
+                    gens.push(Generator { source, approx: [x.n[0], x.n[1], tau] });
+                }
+                Finger::Vertex { vertex } => {
+                    let p = part.vertex(*vertex);
+                    for (j, e) in [(*vertex + n - 1) % n, *vertex].into_iter().enumerate() {
+                        let x = &self.vertices[*vertex][j];
+                        let (a, b) = part.edge(e);
+                        let source = GeneratorSource {
+                            a,
+                            b,
+                            sigma,
+                            point: PointOfApplication::At(p),
+                            friction: None,
+                            finger: k,
+                        };
+                        gens.push(Generator { source, approx: [x.n[0], x.n[1], x.lo] });
+                    }
+                }
+            }
+        }
+        WrenchSet::from_generators(gens)
     }
 
     fn float_witness(&self, features: &[Feature], confirm: &dyn Fn(&[Finger]) -> bool) -> Option<Vec<Finger>> {

@@ -144,6 +144,12 @@ impl WrenchSet {
         WrenchSet { gens, exact: OnceCell::new() }
     }
 
+    /// A set from generators whose filtered values the caller has computed (rigorous
+    /// `Approx` bounds of the values `source.eval` gives).
+    pub fn from_generators(gens: Vec<Generator>) -> WrenchSet {
+        WrenchSet { gens, exact: OnceCell::new() }
+    }
+
     pub fn len(&self) -> usize {
         self.gens.len()
     }
