@@ -376,17 +376,8 @@ fn run_walks(
         .flat_map(|k| plans(k).iter().map(move |&(nv, ne)| (k, nv, ne)))
         .filter(|&(_, nv, _)| !(nv == 0 && four_edges_elsewhere))
         .collect();
-    let probe = Walker {
-        part,
-        table,
-        idx: &idx,
-        admitted: &admitted,
-        include_redundant: opts.include_redundant,
-        items: items.as_ref(),
-        ext: &ext,
-        count_only: false,
-    };
-    let total: u64 = plan_list.iter().map(|&(_, nv, ne)| probe.firsts(nv, ne) as u64).sum();
+    let (n, m, tables) = (part.len(), idx.cv.len(), items.is_some());
+    let total: u64 = plan_list.iter().map(|&(_, nv, ne)| Walker::plan_firsts(n, m, tables, nv, ne) as u64).sum();
     let mut done = 0u64;
     for k in 2..=max {
         if k == 4 && !counting {
@@ -445,7 +436,6 @@ fn run_walks(
         }
         admitted.extend(new_keys);
     }
-    drop(emit);
     batch.flush(&mut outer)
 }
 

@@ -727,10 +727,16 @@ pub struct Found {
 impl Walker<'_> {
     /// How many first choices the plan has (each is one unit of work).
     pub fn firsts(&self, nv: usize, ne: usize) -> usize {
-        if nv == 0 || self.edge_first(nv, ne) {
-            self.part.len()
+        Self::plan_firsts(self.part.len(), self.idx.cv.len(), self.items.is_some(), nv, ne)
+    }
+
+    /// [`Walker::firsts`] from the sizes alone: `n` edges, `m` concave vertices, and
+    /// whether the bit tables exist.
+    pub fn plan_firsts(n: usize, m: usize, tables: bool, nv: usize, ne: usize) -> usize {
+        if nv == 0 || (nv == 3 && ne == 1 && !tables) {
+            n
         } else {
-            self.idx.cv.len()
+            m
         }
     }
 
