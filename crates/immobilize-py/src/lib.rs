@@ -312,20 +312,26 @@ impl Polygon {
         std::thread::spawn(move || {
             let mut pending: Vec<FormGrasp> = Vec::new();
             let gone = || std::io::Error::new(std::io::ErrorKind::BrokenPipe, "iterator dropped");
-            let r = in_fork_safe_pool(|| {
-                enumerate_form_polygon_batched(
-                    &part,
-                    opts,
-                    |gs| {
-                        pending.extend_from_slice(gs);
-                        while pending.len() >= batch_size {
-                            let rest = pending.split_off(batch_size);
-                            tx.send(Ok(std::mem::replace(&mut pending, rest))).map_err(|_| gone())?;
-                        }
-                        Ok(())
-                    },
-                    |_, _| true,
-                )
+            // A panic must not end the iteration as if it were complete.
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                in_fork_safe_pool(|| {
+                    enumerate_form_polygon_batched(
+                        &part,
+                        opts,
+                        |gs| {
+                            pending.extend_from_slice(gs);
+                            while pending.len() >= batch_size {
+                                let rest = pending.split_off(batch_size);
+                                tx.send(Ok(std::mem::replace(&mut pending, rest))).map_err(|_| gone())?;
+                            }
+                            Ok(())
+                        },
+                        |_, _| true,
+                    )
+                })
+            }))
+            .unwrap_or_else(|_| {
+                Err(std::io::Error::other("internal error in the enumeration (a bug: please report it)"))
             });
             match r {
                 Ok(()) if !pending.is_empty() => {
