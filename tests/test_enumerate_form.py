@@ -167,3 +167,18 @@ def test_iter_enumerate_equals_enumerate_and_stops_early():
     assert len(part.enumerate("form")) == len(whole[~whole["redundant"]])
     with pytest.raises(ValueError):
         next(part.iter_enumerate("form", batch_size=0))
+
+
+def test_count_reports_progress_and_stops_when_asked():
+    import random
+    from reference.polygons import star
+    part = Polygon(star(random.Random(11), n=40))
+    seen = []
+    counts = part.count("form", progress=lambda done, total: seen.append((done, total)))
+    assert counts == part.count("form")
+    assert seen and seen[-1][0] == seen[-1][1] and all(d <= t for d, t in seen)
+
+    def stop(done, total):
+        raise RuntimeError("stop")
+    with pytest.raises(KeyboardInterrupt):
+        part.count("form", progress=stop)

@@ -3,7 +3,7 @@
 Users import :mod:`immobilize`; this module is its engine.
 """
 
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -57,3 +57,23 @@ class Polygon:
     def finger_wrenches(
         self, fingers: Sequence[FingerTuple], mu: tuple[int, int] | None = None
     ) -> list[list[str]]: ...
+    def form_closure_witness(
+        self, features: Sequence[tuple[str, int]]
+    ) -> tuple[bool, list[FingerTuple] | None]: ...
+    def enumerate_form(
+        self, include_redundant: bool = False, max_fingers: int = 4, witnesses: bool = True,
+        fast_routines: bool = True,
+    ) -> dict[str, npt.NDArray[Any]]: ...
+    def iter_form(self, include_redundant: bool, max_fingers: int, batch_size: int) -> FormBatches: ...
+    def count_form(
+        self, include_redundant: bool = False, max_fingers: int = 4, fast_routines: bool = True,
+        progress: Callable[[int, int], Any] | None = None,
+    ) -> dict[str, int]: ...
+    def write_form(
+        self, path: str | None, format: str = "jsonl", include_redundant: bool = False,
+        max_fingers: int = 4, progress: Callable[[int, int], Any] | None = None,
+    ) -> int: ...
+
+class FormBatches:
+    def __iter__(self) -> FormBatches: ...
+    def __next__(self) -> dict[str, npt.NDArray[Any]]: ...

@@ -153,13 +153,17 @@ def enumerate(part: str, kind: str, fmt: str, output: str | None, include_redund
               count_only: bool, max_fingers: int) -> None:
     """Every minimal combination of fingers that immobilizes the part, with a witness."""
     polygon = Polygon.from_file(part)
+    progress = _progress_bar() if sys.stderr.isatty() else None
     if count_only:
-        counts = polygon.count(kind, include_redundant=include_redundant,
-                               max_fingers=max_fingers)
+        try:
+            counts = polygon.count(kind, include_redundant=include_redundant,
+                                   max_fingers=max_fingers, progress=progress)
+        finally:
+            if progress is not None:
+                click.echo("", err=True)
         click.echo(json.dumps(counts))
         return
     sys.stdout.flush()
-    progress = _progress_bar() if sys.stderr.isatty() else None
     try:
         written = polygon.write_grasps(output, kind=kind, format=fmt,
                                        include_redundant=include_redundant,

@@ -378,8 +378,12 @@ class Polygon:
             yield out
 
     def count(self, kind: str = "form", *, include_redundant: bool = False,
-              max_fingers: int = 4, algorithm: str = "auto") -> dict:
+              max_fingers: int = 4, algorithm: str = "auto", progress=None) -> dict:
         """Number of combinations per combination type, without building witnesses.
+
+        Counts come from sorted-list products and walk counters, never one record at a
+        time. ``progress(done, total)`` (work units) is called between chunks; Ctrl-C
+        stops a long count with ``KeyboardInterrupt``.
 
         Returns
         -------
@@ -394,7 +398,7 @@ class Polygon:
         """
         _check_kind(kind)
         return {"form": dict(self._core.count_form(include_redundant, _max_fingers(max_fingers),
-                                                   _fast(algorithm)))}
+                                                   _fast(algorithm), progress))}
 
     def write_grasps(self, path=None, *, kind: str = "form", format: str = "jsonl",
                      include_redundant: bool = False, max_fingers: int = 4,

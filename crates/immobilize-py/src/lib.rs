@@ -16,7 +16,7 @@ use immobilize::closure::{check_batch, check_grasp, BatchOptions, BatchResult, C
 /// Grasps per GIL-free stretch of a batch check.
 const BATCH_CHUNK: usize = 1 << 16;
 use immobilize::enumerate::{
-    count_form_polygon, enumerate_form_polygon, enumerate_form_polygon_batched, FormGrasp, FormOptions,
+    count_form_polygon_progress, enumerate_form_polygon, enumerate_form_polygon_batched, FormGrasp, FormOptions,
 };
 use immobilize::io::{RecordFormat, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
@@ -366,16 +366,23 @@ impl Polygon {
     }
 
     /// Counts of form-closure combinations per combination type (no witnesses built).
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true))]
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true, progress=None))]
     fn count_form<'py>(
         &self,
         py: Python<'py>,
         include_redundant: bool,
         max_fingers: usize,
         fast_routines: bool,
+        progress: Option<Py<PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let opts = FormOptions { max_fingers, include_redundant, witnesses: false, fast_routines, bit_tables: true };
-        let counts = py.detach(|| in_fork_safe_pool(|| count_form_polygon(&self.inner, opts)));
+        let counts = py
+            .detach(|| {
+                in_fork_safe_pool(|| {
+                    count_form_polygon_progress(&self.inner, opts, |done, total| report(&progress, done, total))
+                })
+            })
+            .map_err(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))?;
         let d = PyDict::new(py);
         for (k, v) in counts {
             d.set_item(k, v)?;
@@ -414,17 +421,7 @@ impl Polygon {
                     &self.inner,
                     opts,
                     |gs| w.form_batch(gs),
-                    |done, total| {
-                        Python::attach(|py| {
-                            if py.check_signals().is_err() {
-                                return false;
-                            }
-                            match &progress {
-                                Some(cb) => cb.call1(py, (done, total)).is_ok(),
-                                None => true,
-                            }
-                        })
-                    },
+                    |done, total| report(&progress, done, total),
                 )
             })?;
             w.finish()
@@ -456,6 +453,20 @@ impl Polygon {
             ws.exact().iter().map(|w| w.iter().map(|x| x.to_fraction_string()).collect()).collect();
         PyList::new(py, rows)
     }
+}
+
+/// A progress report from the engine: `false` (stop) on Ctrl-C or when the callback
+/// raises.
+fn report(progress: &Option<Py<PyAny>>, done: u64, total: u64) -> bool {
+    Python::attach(|py| {
+        if py.check_signals().is_err() {
+            return false;
+        }
+        match progress {
+            Some(cb) => cb.call1(py, (done, total)).is_ok(),
+            None => true,
+        }
+    })
 }
 
 /// The numpy columns of a list of grasps (see `Polygon.enumerate`).

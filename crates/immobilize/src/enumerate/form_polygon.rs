@@ -236,11 +236,21 @@ pub fn enumerate_form_polygon_batched(
 /// Counts per combination type (see [`combination_type`]), without witnesses; four-edge
 /// grasps of rectilinear polygons are counted from class sizes, not enumerated.
 pub fn count_form_polygon(part: &Polygon, opts: FormOptions) -> BTreeMap<String, u64> {
+    count_form_polygon_progress(part, opts, |_, _| true).expect("never interrupted")
+}
+
+/// [`count_form_polygon`] with `progress(done, total)` called between chunks; `progress`
+/// returning false stops the run with an `Interrupted` error.
+pub fn count_form_polygon_progress(
+    part: &Polygon,
+    opts: FormOptions,
+    progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<BTreeMap<String, u64>> {
     let opts = FormOptions { witnesses: false, ..opts };
     let max_fingers = opts.max_fingers;
     let counts = std::cell::RefCell::new(BTreeMap::<String, u64>::new());
     let mut tally = |name: String, c: u64| *counts.borrow_mut().entry(name).or_default() += c;
-    let _ = run(
+    run(
         part,
         opts,
         true,
@@ -249,8 +259,8 @@ pub fn count_form_polygon(part: &Polygon, opts: FormOptions) -> BTreeMap<String,
             *counts.borrow_mut().entry(combination_type(&g.features)).or_default() += 1;
             Ok(())
         },
-        |_, _| true,
-    );
+        progress,
+    )?;
     let mut counts = counts.into_inner();
     if max_fingers >= 4 && opts.fast_routines {
         let mut put = |key: &str, k: u64| {
@@ -269,7 +279,7 @@ pub fn count_form_polygon(part: &Polygon, opts: FormOptions) -> BTreeMap<String,
             }
         }
     }
-    counts
+    Ok(counts)
 }
 
 fn run(

@@ -12,6 +12,6 @@ pub mod form_walk;
 
 pub use combination::{admits_form_closure, form_closure_witness, validate_features, NormalTable};
 pub use form_polygon::{
-    combination_type, count_form_polygon, enumerate_form_polygon, enumerate_form_polygon_batched, FormGrasp,
-    FormOptions,
+    combination_type, count_form_polygon, count_form_polygon_progress, enumerate_form_polygon,
+    enumerate_form_polygon_batched, FormGrasp, FormOptions,
 };
