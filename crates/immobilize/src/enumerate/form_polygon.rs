@@ -90,87 +90,41 @@ fn pool(part: &Polygon) -> Vec<Feature> {
 }
 
 /// Calls `f` on every sorted multiset of `k` entries of the pool (distinct as multisets)
-/// whose first entry is `pool[first]`, without allocating. With `classes` (rectilinear
-/// parts: a bitmask of the normal directions E, W, N, S each entry supplies), only
-/// multisets that supply all four are produced, and subtrees that cannot are cut: a
-/// combination missing a direction cannot span the plane of forces.
-fn for_each_multiset_from(
-    pool: &[Feature],
-    classes: Option<&[u8]>,
-    first: usize,
-    k: usize,
-    f: &mut dyn FnMut(&[Feature]),
-) {
-    struct Walk<'a> {
-        pool: &'a [Feature],
-        classes: Option<&'a [u8]>,
+/// whose first entry is `pool[first]`, without allocating.
+fn for_each_multiset_from(pool: &[Feature], first: usize, k: usize, f: &mut dyn FnMut(&[Feature])) {
+    fn rec(
+        pool: &[Feature],
         k: usize,
-    }
-    fn rec(w: &Walk<'_>, start: usize, cur: &mut [Feature; 4], len: usize, mask: u8, f: &mut dyn FnMut(&[Feature])) {
-        if len == w.k {
-            if w.classes.map_or(true, |_| mask == 0b1111) {
-                f(&cur[..w.k]);
-            }
+        start: usize,
+        cur: &mut [Feature; 4],
+        len: usize,
+        f: &mut dyn FnMut(&[Feature]),
+    ) {
+        if len == k {
+            f(&cur[..k]);
             return;
         }
-        if w.classes.is_some() && (0b1111 & !mask).count_ones() as usize > 2 * (w.k - len) {
-            return; // each further finger supplies at most two directions
-        }
         let mut last: Option<Feature> = None;
-        for i in start..w.pool.len() {
+        for i in start..pool.len() {
             // A repeated pool entry only extends the multiset by the copy.
-            if last == Some(w.pool[i]) {
+            if last == Some(pool[i]) {
                 continue;
             }
-            last = Some(w.pool[i]);
-            cur[len] = w.pool[i];
-            let m = mask | w.classes.map_or(0, |c| c[i]);
-            rec(w, i + 1, cur, len + 1, m, f);
+            last = Some(pool[i]);
+            cur[len] = pool[i];
+            rec(pool, k, i + 1, cur, len + 1, f);
         }
     }
     if first > 0 && pool[first - 1] == pool[first] {
         return; // the copy as a first entry repeats the original's multisets
     }
-    let walk = Walk { pool, classes, k };
     let mut cur = [pool[first]; 4];
-    rec(&walk, first + 1, &mut cur, 1, classes.map_or(0, |c| c[first]), f);
-}
-
-/// The normal directions each pool entry supplies (E = 1, W = 2, N = 4, S = 8), for a
-/// rectilinear part.
-fn direction_classes(part: &Polygon, pool: &[Feature]) -> Option<Vec<u8>> {
-    if !part.is_rectilinear() {
-        return None;
-    }
-    let sigma = part.sigma();
-    let edge_class = |i: usize| -> u8 {
-        let (a, b) = part.edge(i);
-        if a[0] == b[0] {
-            if sigma * (a[1] - b[1]) > 0.0 {
-                1
-            } else {
-                2
-            }
-        } else if sigma * (b[0] - a[0]) > 0.0 {
-            4
-        } else {
-            8
-        }
-    };
-    let n = part.len();
-    Some(
-        pool.iter()
-            .map(|f| match *f {
-                Feature::Edge(i) => edge_class(i),
-                Feature::Vertex(v) => edge_class((v + n - 1) % n) | edge_class(v),
-            })
-            .collect(),
-    )
+    rec(pool, k, first + 1, &mut cur, 1, f);
 }
 
 #[cfg(test)]
 fn multisets_from(pool: &[Feature], first: usize, k: usize, out: &mut Vec<Vec<Feature>>) {
-    for_each_multiset_from(pool, None, first, k, &mut |ms| out.push(ms.to_vec()));
+    for_each_multiset_from(pool, first, k, &mut |ms| out.push(ms.to_vec()));
 }
 
 /// Proper sub-multisets (size >= 2) of a sorted multiset.
@@ -290,34 +244,18 @@ fn run(
     mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
-    let table = NormalTable::new(part);
-    // Rectilinear parts: four-edge grasps come from the sorted-list products.
-    let fast = opts.fast_routines && opts.max_fingers >= 4;
-    let rect = if fast { RectClasses::new(part) } else { None };
-    // Other parts without antiparallel edges: four-edge grasps from the edge triples
-    // (not built when only counting: the caller counts them separately).
-    let triples = if fast && rect.is_none() && !counting { EdgeTriples::new(&table, part.len()) } else { None };
-    let four_edges_elsewhere =
-        rect.is_some() || triples.is_some() || (counting && fast && EdgeTriples::applicable(&table, part.len()));
     if opts.fast_routines {
-        return run_walks(part, &table, opts, counting, four_edges_elsewhere, rect, triples, tally, emit, progress);
+        return run_walks(part, opts, counting, tally, emit, progress);
     }
+    // The candidate loop: every multiset decided on its own.
+    let table = NormalTable::new(part);
     let pool = pool(part);
-    let classes = if opts.fast_routines { direction_classes(part, &pool) } else { None };
     let max = opts.max_fingers.min(4);
     // Admitted multisets of fewer than `max` fingers, to decide redundancy.
     let mut admitted: HashSet<Vec<Feature>> = HashSet::new();
     let total: u64 = (max.saturating_sub(1) * pool.len()) as u64;
     let mut done = 0u64;
     for k in 2..=max {
-        if k == 4 && !counting {
-            if let Some(c) = &rect {
-                enumerate_rectilinear_four_edges(c, &table, opts.witnesses, &mut emit)?;
-            }
-            if let Some(t) = &triples {
-                enumerate_four_edges(t, &table, opts.witnesses, &mut emit)?;
-            }
-        }
         // Chunks by first entry keep memory to one chunk's output and the order fixed.
         let chunk = 8usize;
         let firsts: Vec<usize> = (0..pool.len()).collect();
@@ -326,10 +264,7 @@ fn run(
                 .par_iter()
                 .map(|&first| {
                     let mut hits: Vec<(Vec<Feature>, bool)> = Vec::new();
-                    for_each_multiset_from(&pool, classes.as_deref(), first, k, &mut |ms| {
-                        if k == 4 && four_edges_elsewhere && ms.iter().all(|f| matches!(f, Feature::Edge(_))) {
-                            return;
-                        }
+                    for_each_multiset_from(&pool, first, k, &mut |ms| {
                         if table.admits(ms) {
                             let redundant = k > 2 && proper_subs(ms).iter().any(|s| admitted.contains(s));
                             hits.push((ms.to_vec(), redundant));
@@ -364,16 +299,21 @@ fn run(
 #[allow(clippy::too_many_arguments)]
 fn run_walks(
     part: &Polygon,
-    table: &NormalTable<'_>,
     opts: FormOptions,
     counting: bool,
-    four_edges_elsewhere: bool,
-    rect: Option<RectClasses>,
-    triples: Option<EdgeTriples>,
     mut tally: Option<&mut dyn FnMut(String, u64)>,
     mut outer: impl FnMut(FormGrasp) -> std::io::Result<()>,
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
+    let table = &NormalTable::new(part);
+    // Rectilinear parts: four-edge grasps come from the sorted-list products.
+    let four = opts.max_fingers >= 4;
+    let rect = if four { RectClasses::new(part) } else { None };
+    // Other parts without antiparallel edges: four-edge grasps from the edge triples
+    // (not built when only counting: the caller counts them separately).
+    let triples = if four && rect.is_none() && !counting { EdgeTriples::new(table, part.len()) } else { None };
+    let four_edges_elsewhere =
+        rect.is_some() || triples.is_some() || (counting && four && EdgeTriples::applicable(table, part.len()));
     // Witnesses are built in parallel, a batch at a time, and emitted in order.
     let mut batch = WitnessBatch::new(table, opts.witnesses);
     let mut emit = |g: FormGrasp| batch.push(g, &mut outer);
