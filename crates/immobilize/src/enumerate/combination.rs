@@ -734,17 +734,7 @@ impl NormalTable<'_> {
         let theta = if has_edge { -lo(&mu) / (hi(&mu) - lo(&mu)) } else { 0.5 };
         let sigma = self.part.sigma();
         let build = |th: &[f64]| -> Vec<Finger> {
-            features
-                .iter()
-                .enumerate()
-                .map(|(idx, f)| match *f {
-                    Feature::Vertex(v) => Finger::Vertex { vertex: v },
-                    Feature::Edge(e) => {
-                        let t = if sigma > 0.0 { th[idx] } else { 1.0 - th[idx] };
-                        Finger::Edge { edge: e, t: ExactParam::from_f64(t).expect("finite") }
-                    }
-                })
-                .collect()
+            place(features, |i| ExactParam::from_f64(if sigma > 0.0 { th[i] } else { 1.0 - th[i] }).expect("finite"))
         };
         let mut th = vec![theta; features.len()];
         let f = build(&th);
@@ -785,6 +775,20 @@ impl NormalTable<'_> {
         }
         None
     }
+}
+
+/// One finger per feature, in order; edge `i` of the list at parameter `t(i)`. The
+/// constructions work with theta, the position in the torque interval: `t = theta` when
+/// torque grows with `t` (counter-clockwise parts), else `1 - theta`.
+fn place(features: &[Feature], t: impl Fn(usize) -> ExactParam) -> Vec<Finger> {
+    features
+        .iter()
+        .enumerate()
+        .map(|(i, f)| match *f {
+            Feature::Vertex(v) => Finger::Vertex { vertex: v },
+            Feature::Edge(e) => Finger::Edge { edge: e, t: t(i) },
+        })
+        .collect()
 }
 
 /// `a + s b`, componentwise.
@@ -921,23 +925,10 @@ pub fn form_closure_witness(part: &Polygon, features: &[Feature]) -> Option<Vec<
     };
     let fingers = |theta: &[BigRational]| -> Vec<Finger> {
         let sigma = part.sigma();
-        features
-            .iter()
-            .enumerate()
-            .map(|(idx, f)| match *f {
-                Feature::Vertex(v) => Finger::Vertex { vertex: v },
-                Feature::Edge(e) => {
-                    // theta is the position in the torque interval: t = theta when torque
-                    // grows with t, else 1 - theta.
-                    let th = &theta[idx];
-                    let t = if sigma > 0.0 { th.clone() } else { BigRational::one() - th };
-                    Finger::Edge {
-                        edge: e,
-                        t: ExactParam::from_ratio(t.numer().clone(), t.denom().clone()).expect("finite"),
-                    }
-                }
-            })
-            .collect()
+        place(features, |i| {
+            let t = if sigma > 0.0 { theta[i].clone() } else { BigRational::one() - &theta[i] };
+            ExactParam::from_ratio(t.numer().clone(), t.denom().clone()).expect("finite")
+        })
     };
     let (l, h) = (dot(&mu, &lo), dot(&mu, &hi));
     let theta0 = if has_edge { -&l / (&h - &l) } else { BigRational::zero() };

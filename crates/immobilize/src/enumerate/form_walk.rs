@@ -95,7 +95,7 @@ enum Leaf {
     /// Nothing: decide it exactly.
     Undecided,
     /// Not redundant: minimal if the exact test admits it.
-    Unless,
+    NotRedundant,
     /// Admitted and redundant.
     Redundant,
     /// Admitted and minimal.
@@ -851,7 +851,7 @@ impl Walker<'_> {
                 cur.push(Feature::Edge(x));
                 let state = match red.state(rot - lo) {
                     Leaf::Redundant => Leaf::Redundant,
-                    _ => Leaf::Unless,
+                    _ => Leaf::NotRedundant,
                 };
                 leaf(cur, state);
                 cur.pop();
@@ -1019,7 +1019,7 @@ impl Walker<'_> {
         let redundant = match state {
             Leaf::Redundant => true,
             Leaf::Minimal => false,
-            Leaf::Unless => {
+            Leaf::NotRedundant => {
                 if !self.table.admits(ms) {
                     return;
                 }
