@@ -1,8 +1,9 @@
 """Output-size families of thesis chapter 3: parts whose concave vertices never pair up
 and parts where Theta(m^2) pairs of concave vertices hold the part alone (Figure 3.5),
 parts with Theta(m n^2) combinations of a concave vertex and two edges and Theta(m^2 n)
-of two concave vertices and an edge (Figures 3.7(b), 3.9(b)), and parts with many
-concave vertices none of which pairs up, with or without an edge (Figure 3.9(a)).
+of two concave vertices and an edge (Figures 3.7(b), 3.9(b)), parts with many concave
+vertices none of which holds the part with two edges (Figure 3.7(a)), and parts with
+many concave vertices none of which pairs up, with or without an edge (Figure 3.9(a)).
 Counts come from the engine and are checked against the brute-force reference on the
 small members."""
 
@@ -110,6 +111,24 @@ def pointed_wedge(m: int, k: int) -> list[tuple[float, float]]:
     return v
 
 
+def notched_blade(m: int, depth: float = 0.5) -> list[tuple[float, float]]:
+    """Figure 3.7(a): a flat obtuse triangle A = (0, 0), B = (L, 0), C = (L/2, L/5) whose
+    long side carries m shallow V-notches close to A (x between 20 and 10 m + 20, at
+    most a tenth of L). A notch's normals lie within atan(depth / 4) of vertical, about
+    7 degrees for the default depth. The only normals that close the plane with them
+    are those of the short sides, and those sides' normal lines cross far from A, above
+    the middle of the base. So no notch holds the part with two edges (nor with one edge
+    twice). Deep notches (depth 1) on a flatter triangle do, which the test uses to show
+    it can fail."""
+    L = 100 * (m + 2)
+    v = [(0.0, 0.0)]
+    for j in range(m):
+        x0 = 20 + 10 * j
+        v += [(x0 + 1.0, 0.0), (x0 + 5.0, depth), (x0 + 9.0, 0.0)]
+    v += [(float(L), 0.0), (L / 2, L / 5)]
+    return v
+
+
 def _counts(P, max_fingers=3):
     return Polygon(P).count("form", max_fingers=max_fingers)["form"]
 
@@ -143,6 +162,21 @@ def test_pointed_wedge_has_no_two_vertex_combination(m, k):
     assert c.get("1v+2e", 0) > 0  # the notches still work with two edges
 
 
+@pytest.mark.parametrize("m", [1, 3, 16, 64])
+def test_notched_blade_has_no_vertex_with_two_edges(m):
+    part = Polygon(notched_blade(m))
+    assert len(part.concave_vertices) == m
+    assert _counts(notched_blade(m)).get("1v+2e", 0) == 0
+    # The notches are not useless: each holds the part with three edges.
+    assert _counts(notched_blade(m), max_fingers=4).get("1v+3e", 0) >= m
+
+
+def test_deep_notches_on_the_blade_hold_it_with_two_edges():
+    L = 100 * (4 + 2)
+    flatter = notched_blade(4, depth=1.0)[:-1] + [(L / 2, L / 8)]
+    assert _counts(flatter).get("1v+2e", 0) == 4
+
+
 @pytest.mark.parametrize("P", [notched_wedge(3, 3), pointed_wedge(3, 2)])
 def test_wedges_agree_with_the_reference(P):
     ref = {}
@@ -151,3 +185,14 @@ def test_wedges_agree_with_the_reference(P):
             ref[combination_type(ms)] = ref.get(combination_type(ms), 0) + 1
     assert _counts(P) == ref
     assert ref.get("1v+2e", 0) > 0
+
+
+def test_notched_blade_agrees_with_the_reference():
+    """The zero is the reference's too, and so are the four-finger combinations."""
+    P = notched_blade(2)
+    ref = {}
+    for ms, red, _ in FormReference(P).enumerate(4, False, False):
+        if not red:
+            ref[combination_type(ms)] = ref.get(combination_type(ms), 0) + 1
+    assert _counts(P, max_fingers=4) == ref
+    assert "1v+2e" not in ref and ref.get("1v+3e", 0) == 2
