@@ -16,9 +16,10 @@ use immobilize::closure::{check_batch, check_grasp, BatchOptions, BatchResult, C
 /// Grasps per GIL-free stretch of a batch check.
 const BATCH_CHUNK: usize = 1 << 16;
 use immobilize::enumerate::{
-    count_form_polygon_progress, enumerate_form_polygon, enumerate_form_polygon_batched, FormGrasp, FormOptions,
+    count_force_polygon_progress, count_form_polygon_progress, enumerate_force_polygon_batched,
+    enumerate_form_polygon_batched, ForceOptions, FormGrasp, FormOptions,
 };
-use immobilize::io::{RecordFormat, RecordWriter};
+use immobilize::io::{RecordFormat, RecordKind, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
 use immobilize::part::{Feature, Finger, FingerError, Orientation, Polygon as EnginePolygon};
 use immobilize::wrench::WrenchSet;
@@ -301,11 +302,18 @@ impl Polygon {
     }
 
     /// Every minimal (or, with `include_redundant`, every) form-closure combination of at
-    /// most `max_fingers` fingers, as flat arrays (see docs/binding-contract.md).
-    #[pyo3(signature = (include_redundant, max_fingers, batch_size))]
-    fn iter_form(&self, include_redundant: bool, max_fingers: usize, batch_size: usize) -> FormBatches {
-        let opts =
-            FormOptions { max_fingers, include_redundant, witnesses: true, fast_routines: true, bit_tables: true };
+    /// most `max_fingers` fingers (force closure with friction `mu = (num, den)` when
+    /// given), as flat arrays (see docs/binding-contract.md).
+    #[pyo3(signature = (include_redundant, max_fingers, batch_size, mu=None))]
+    fn iter_form(
+        &self,
+        py: Python<'_>,
+        include_redundant: bool,
+        max_fingers: usize,
+        batch_size: usize,
+        mu: Option<(BigInt, BigInt)>,
+    ) -> PyResult<FormBatches> {
+        let job = Job::new(py, mu, max_fingers, include_redundant, true, true)?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Vec<FormGrasp>, String>>(2);
         let part = self.inner.clone();
         let batch_size = batch_size.max(1);
@@ -315,9 +323,8 @@ impl Polygon {
             // A panic must not end the iteration as if it were complete.
             let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 in_fork_safe_pool(|| {
-                    enumerate_form_polygon_batched(
+                    job.run(
                         &part,
-                        opts,
                         |gs| {
                             pending.extend_from_slice(gs);
                             while pending.len() >= batch_size {
@@ -344,10 +351,10 @@ impl Polygon {
                 }
             }
         });
-        FormBatches { rx: std::sync::Mutex::new(rx) }
+        Ok(FormBatches { rx: std::sync::Mutex::new(rx) })
     }
 
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true))]
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true, mu=None))]
     fn enumerate_form<'py>(
         &self,
         py: Python<'py>,
@@ -355,18 +362,29 @@ impl Polygon {
         max_fingers: usize,
         witnesses: bool,
         fast_routines: bool,
+        mu: Option<(BigInt, BigInt)>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = FormOptions { max_fingers, include_redundant, witnesses, fast_routines, bit_tables: true };
+        let job = Job::new(py, mu, max_fingers, include_redundant, witnesses, fast_routines)?;
         let mut rows: Vec<FormGrasp> = Vec::new();
         py.detach(|| {
-            in_fork_safe_pool(|| enumerate_form_polygon(&self.inner, opts, |g| Ok(rows.push(g)), |_, _| true))
+            in_fork_safe_pool(|| {
+                job.run(
+                    &self.inner,
+                    |gs| {
+                        rows.extend_from_slice(gs);
+                        Ok(())
+                    },
+                    |_, _| true,
+                )
+            })
         })
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
         grasp_columns(py, &rows)
     }
 
-    /// Counts of form-closure combinations per combination type (no witnesses built).
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true, progress=None))]
+    /// Counts of form-closure (with `mu`: force-closure) combinations per combination
+    /// type (no witnesses built).
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true, progress=None, mu=None))]
     fn count_form<'py>(
         &self,
         py: Python<'py>,
@@ -374,14 +392,11 @@ impl Polygon {
         max_fingers: usize,
         fast_routines: bool,
         progress: Option<Py<PyAny>>,
+        mu: Option<(BigInt, BigInt)>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let opts = FormOptions { max_fingers, include_redundant, witnesses: false, fast_routines, bit_tables: true };
+        let job = Job::new(py, mu, max_fingers, include_redundant, false, fast_routines)?;
         let counts = py
-            .detach(|| {
-                in_fork_safe_pool(|| {
-                    count_form_polygon_progress(&self.inner, opts, |done, total| report(&progress, done, total))
-                })
-            })
+            .detach(|| in_fork_safe_pool(|| job.count(&self.inner, |done, total| report(&progress, done, total))))
             .map_err(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))?;
         let d = PyDict::new(py);
         for (k, v) in counts {
@@ -393,7 +408,8 @@ impl Polygon {
     /// Streams form-closure records to `path` (standard output when None) in `format`
     /// (`"jsonl"` or `"csv"`). `progress(done, total)` is called between chunks with the
     /// number of candidates decided; Ctrl-C stops the run. Returns the records written.
-    #[pyo3(signature = (path, format="jsonl", include_redundant=false, max_fingers=4, progress=None))]
+    #[pyo3(signature = (path, format="jsonl", include_redundant=false, max_fingers=4, progress=None, mu=None, append=false))]
+    #[allow(clippy::too_many_arguments)]
     fn write_form(
         &self,
         py: Python<'_>,
@@ -402,27 +418,28 @@ impl Polygon {
         include_redundant: bool,
         max_fingers: usize,
         progress: Option<Py<PyAny>>,
+        mu: Option<(BigInt, BigInt)>,
+        append: bool,
     ) -> PyResult<u64> {
+        let job = Job::new(py, mu, max_fingers, include_redundant, true, true)?;
         let fmt = RecordFormat::parse(format)
             .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))?;
         let sink: Box<dyn std::io::Write + Send> = match &path {
             Some(p) => Box::new(
-                std::fs::File::create(p)
+                std::fs::File::options()
+                    .write(true)
+                    .create(true)
+                    .append(append)
+                    .truncate(!append)
+                    .open(p)
                     .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display())))?,
             ),
             None => Box::new(std::io::stdout()),
         };
-        let opts =
-            FormOptions { max_fingers, include_redundant, witnesses: true, fast_routines: true, bit_tables: true };
         let result = py.detach(|| -> std::io::Result<u64> {
-            let mut w = RecordWriter::new(sink, fmt)?;
+            let mut w = RecordWriter::of_kind(sink, fmt, &job.kind())?;
             in_fork_safe_pool(|| {
-                enumerate_form_polygon_batched(
-                    &self.inner,
-                    opts,
-                    |gs| w.form_batch(gs),
-                    |done, total| report(&progress, done, total),
-                )
+                job.run(&self.inner, |gs| w.form_batch(gs), |done, total| report(&progress, done, total))
             })?;
             w.finish()
         });
@@ -452,6 +469,65 @@ impl Polygon {
         let rows: Vec<Vec<String>> =
             ws.exact().iter().map(|w| w.iter().map(|x| x.to_fraction_string()).collect()).collect();
         PyList::new(py, rows)
+    }
+}
+
+/// One enumeration: form closure, or force closure with a friction coefficient.
+#[derive(Clone)]
+enum Job {
+    Form(FormOptions),
+    Force(ForceOptions),
+}
+
+impl Job {
+    /// Force closure when `mu` is given (validated: `mu >= 0`), else form closure.
+    fn new(
+        py: Python<'_>,
+        mu: Option<(BigInt, BigInt)>,
+        max_fingers: usize,
+        include_redundant: bool,
+        witnesses: bool,
+        fast_routines: bool,
+    ) -> PyResult<Job> {
+        Ok(match parse_mu(py, mu)? {
+            None => {
+                Job::Form(FormOptions { max_fingers, include_redundant, witnesses, fast_routines, bit_tables: true })
+            }
+            Some(m) => {
+                immobilize::closure::validate_mu(&m).map_err(|e| grasp_error(py, &e, None))?;
+                Job::Force(ForceOptions { mu: m, max_fingers, include_redundant, witnesses, fast_routines })
+            }
+        })
+    }
+
+    fn kind(&self) -> RecordKind {
+        match self {
+            Job::Form(_) => RecordKind::Form,
+            Job::Force(o) => RecordKind::Force { mu: o.mu.clone() },
+        }
+    }
+
+    fn run(
+        &self,
+        part: &EnginePolygon,
+        emit_batch: impl FnMut(&[FormGrasp]) -> std::io::Result<()>,
+        progress: impl FnMut(u64, u64) -> bool,
+    ) -> std::io::Result<()> {
+        match self {
+            Job::Form(o) => enumerate_form_polygon_batched(part, *o, emit_batch, progress),
+            Job::Force(o) => enumerate_force_polygon_batched(part, o, emit_batch, progress),
+        }
+    }
+
+    fn count(
+        &self,
+        part: &EnginePolygon,
+        progress: impl FnMut(u64, u64) -> bool,
+    ) -> std::io::Result<std::collections::BTreeMap<String, u64>> {
+        match self {
+            Job::Form(o) => count_form_polygon_progress(part, *o, progress),
+            Job::Force(o) => count_force_polygon_progress(part, o, progress),
+        }
     }
 }
 

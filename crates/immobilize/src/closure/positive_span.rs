@@ -87,10 +87,33 @@ pub fn spans(ws: &WrenchSet) -> bool {
     }
 }
 
-/// `Ok(())` when the generators positively span R^3, else a separating wrench.
-pub fn positive_span(ws: &WrenchSet) -> Result<(), Separator> {
+/// The two exact predicates a positive-span test reads, over generators indexed
+/// `0..len()`: a [`WrenchSet`], or a selection from a precomputed table.
+pub trait SpanPredicates {
+    fn len(&self) -> usize;
+    /// Exact sign of `det(g_i, g_j, g_k)`.
+    fn orient(&self, i: usize, j: usize, k: usize) -> Sign;
+    /// Exactly: is `g_i x g_j == 0`?
+    fn parallel(&self, i: usize, j: usize) -> bool;
+}
+
+impl SpanPredicates for WrenchSet {
+    fn len(&self) -> usize {
+        WrenchSet::len(self)
+    }
+    fn orient(&self, i: usize, j: usize, k: usize) -> Sign {
+        WrenchSet::orient(self, i, j, k)
+    }
+    fn parallel(&self, i: usize, j: usize) -> bool {
+        WrenchSet::parallel(self, i, j)
+    }
+}
+
+/// `Ok(())` when the generators positively span R^3; else a separating pair
+/// (`c = s (g_i x g_j)` has `c . g >= 0` for every g), or `Err(None)` when every pair
+/// is parallel (rank at most 1).
+pub fn separating_pair<P: SpanPredicates + ?Sized>(ws: &P) -> Result<(), Option<Separator>> {
     let m = ws.len();
-    assert!(m > 0, "positive_span of an empty wrench set");
     let mut independent_pair = false;
     for i in 0..m {
         for j in i + 1..m {
@@ -113,15 +136,28 @@ pub fn positive_span(ws: &WrenchSet) -> Result<(), Separator> {
                 }
             }
             if !neg {
-                return Err(Separator::Pair { i, j, sign: Sign::Positive });
+                return Err(Some(Separator::Pair { i, j, sign: Sign::Positive }));
             }
             if !pos {
-                return Err(Separator::Pair { i, j, sign: Sign::Negative });
+                return Err(Some(Separator::Pair { i, j, sign: Sign::Negative }));
             }
         }
     }
     if independent_pair {
-        return Ok(());
+        Ok(())
+    } else {
+        Err(None)
+    }
+}
+
+/// `Ok(())` when the generators positively span R^3, else a separating wrench.
+pub fn positive_span(ws: &WrenchSet) -> Result<(), Separator> {
+    let m = ws.len();
+    assert!(m > 0, "positive_span of an empty wrench set");
+    match separating_pair(ws) {
+        Ok(()) => return Ok(()),
+        Err(Some(sep)) => return Err(sep),
+        Err(None) => {}
     }
     // Rank 1: choose an axis not parallel to g_0.
     let e = ws.exact();

@@ -5,12 +5,17 @@
 //! immobilizes the part, with a witness placement: [`combination`].
 
 pub mod combination;
+pub mod force_polygon;
 pub mod form_four_edges;
 pub mod form_polygon;
 pub mod form_rectilinear;
 pub mod form_walk;
 
 pub use combination::{admits_form_closure, form_closure_witness, validate_features, NormalTable};
+pub use force_polygon::{
+    admits_force_closure, count_force_polygon_progress, enumerate_force_polygon, enumerate_force_polygon_batched,
+    ForceOptions,
+};
 pub use form_polygon::{
     combination_type, count_form_polygon, count_form_polygon_progress, enumerate_form_polygon,
     enumerate_form_polygon_batched, FormGrasp, FormOptions,

@@ -5,4 +5,4 @@
 
 mod records;
 
-pub use records::{RecordFormat, RecordWriter};
+pub use records::{RecordFormat, RecordKind, RecordShape, RecordWriter};

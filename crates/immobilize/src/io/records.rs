@@ -1,6 +1,7 @@
 use std::io::{self, Write};
 
 use crate::enumerate::FormGrasp;
+use crate::kernel::ExactParam;
 use crate::part::{Feature, Finger};
 
 /// Output format of grasp records.
@@ -23,10 +24,75 @@ impl RecordFormat {
     }
 }
 
+/// The kind of immobility the records report.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RecordKind {
+    /// Frictionless form closure.
+    Form,
+    /// Force closure with Coulomb friction `mu`.
+    Force { mu: ExactParam },
+}
+
+/// The fixed bytes of every record of one kind and format: what comes before the
+/// features and what ends the line.
+#[derive(Clone, Debug)]
+pub struct RecordShape {
+    format: RecordFormat,
+    head: Vec<u8>,
+    tail: Vec<u8>,
+}
+
+impl RecordShape {
+    pub fn new(format: RecordFormat, kind: &RecordKind) -> RecordShape {
+        let (head, tail) = match (format, kind) {
+            (RecordFormat::Jsonl, RecordKind::Form) => {
+                (b"{\"kind\": \"form\", \"features\": [".to_vec(), b"]}\n".to_vec())
+            }
+            (RecordFormat::Jsonl, RecordKind::Force { mu }) => {
+                let mut h = b"{\"kind\": \"force\", \"mu\": ".to_vec();
+                num(&mut h, mu.value());
+                if !mu.is_double() {
+                    h.extend_from_slice(b", \"mu_exact\": \"");
+                    h.extend_from_slice(mu.to_fraction_string().as_bytes());
+                    h.push(b'"');
+                }
+                h.extend_from_slice(b", \"features\": [");
+                (h, b"]}\n".to_vec())
+            }
+            (RecordFormat::Csv, RecordKind::Form) => (b"form,".to_vec(), b"\n".to_vec()),
+            (RecordFormat::Csv, RecordKind::Force { mu }) => {
+                let mut t = b",".to_vec();
+                if mu.is_double() {
+                    num(&mut t, mu.value());
+                } else {
+                    t.extend_from_slice(mu.to_fraction_string().as_bytes());
+                }
+                t.push(b'\n');
+                (b"force,".to_vec(), t)
+            }
+        };
+        RecordShape { format, head, tail }
+    }
+
+    /// The CSV header line (with its newline); empty for JSONL.
+    pub fn header(&self) -> &'static [u8] {
+        match (self.format, self.head.as_slice()) {
+            (RecordFormat::Jsonl, _) => b"",
+            (RecordFormat::Csv, b"form,") => b"kind,features,fingers,redundant,witness\n",
+            (RecordFormat::Csv, _) => b"kind,features,fingers,redundant,witness,mu\n",
+        }
+    }
+
+    /// Appends one record (with its newline) to `out`.
+    pub fn render(&self, g: &FormGrasp, out: &mut Vec<u8>) {
+        self.format.render_with(&self.head, &self.tail, g, out)
+    }
+}
+
 /// Writes records of one kind to a byte sink.
 pub struct RecordWriter<W: Write> {
     out: io::BufWriter<W>,
-    format: RecordFormat,
+    shape: RecordShape,
     written: u64,
 }
 
@@ -66,10 +132,14 @@ fn feature(out: &mut Vec<u8>, f: &Feature) {
 impl RecordFormat {
     /// Appends one form-closure record (with its newline) to `out`.
     pub fn render(self, g: &FormGrasp, out: &mut Vec<u8>) {
+        RecordShape::new(self, &RecordKind::Form).render(g, out)
+    }
+
+    fn render_with(self, head: &[u8], tail: &[u8], g: &FormGrasp, out: &mut Vec<u8>) {
         let boolean = |b: bool| if b { &b"true"[..] } else { &b"false"[..] };
         match self {
             RecordFormat::Jsonl => {
-                out.extend_from_slice(b"{\"kind\": \"form\", \"features\": [");
+                out.extend_from_slice(head);
                 for (i, f) in g.features.iter().enumerate() {
                     if i > 0 {
                         out.extend_from_slice(b", ");
@@ -107,10 +177,10 @@ impl RecordFormat {
                         }
                     }
                 }
-                out.extend_from_slice(b"]}\n");
+                out.extend_from_slice(tail);
             }
             RecordFormat::Csv => {
-                out.extend_from_slice(b"form,");
+                out.extend_from_slice(head);
                 for (i, f) in g.features.iter().enumerate() {
                     if i > 0 {
                         out.push(b' ');
@@ -143,18 +213,23 @@ impl RecordFormat {
                         }
                     }
                 }
-                out.push(b'\n');
+                out.extend_from_slice(tail);
             }
         }
     }
 }
 
 impl<W: Write> RecordWriter<W> {
+    /// A writer of form-closure records.
     pub fn new(sink: W, format: RecordFormat) -> io::Result<RecordWriter<W>> {
-        let mut w = RecordWriter { out: io::BufWriter::with_capacity(1 << 16, sink), format, written: 0 };
-        if format == RecordFormat::Csv {
-            writeln!(w.out, "kind,features,fingers,redundant,witness")?;
-        }
+        RecordWriter::of_kind(sink, format, &RecordKind::Form)
+    }
+
+    /// A writer of records of `kind`.
+    pub fn of_kind(sink: W, format: RecordFormat, kind: &RecordKind) -> io::Result<RecordWriter<W>> {
+        let shape = RecordShape::new(format, kind);
+        let mut w = RecordWriter { out: io::BufWriter::with_capacity(1 << 16, sink), shape, written: 0 };
+        w.out.write_all(w.shape.header())?;
         Ok(w)
     }
 
@@ -166,20 +241,20 @@ impl<W: Write> RecordWriter<W> {
     pub fn form(&mut self, g: &FormGrasp) -> io::Result<()> {
         self.written += 1;
         let mut buf = Vec::with_capacity(256);
-        self.format.render(g, &mut buf);
+        self.shape.render(g, &mut buf);
         self.out.write_all(&buf)
     }
 
     /// A batch of records, rendered in parallel and written in order.
     pub fn form_batch(&mut self, gs: &[FormGrasp]) -> io::Result<()> {
         use rayon::prelude::*;
-        let format = self.format;
+        let shape = &self.shape;
         let parts: Vec<Vec<u8>> = gs
             .par_chunks(256)
             .map(|c| {
                 let mut buf = Vec::with_capacity(c.len() * 160);
                 for g in c {
-                    format.render(g, &mut buf);
+                    shape.render(g, &mut buf);
                 }
                 buf
             })
