@@ -15,6 +15,7 @@ traceback.
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -41,6 +42,36 @@ _MU = click.option("--mu", metavar="MU", default=None,
                    help="Coulomb friction coefficient (>= 0); adds the force-closure test.")
 
 
+def _remember_read_option(ctx: click.Context, param: click.Parameter, value):
+    # The reader options are not passed to the commands: _read_part finds them here, so
+    # each command reads its PART the same way without a parameter of its own.
+    if param.name == "flatten" and value is not None and not (math.isfinite(value) and value > 0):
+        raise click.BadParameter("expected a positive length such as 0.01 (the largest "
+                                 "distance from a curve to its chords, in the part's unit)",
+                                 ctx=ctx, param=param)
+    ctx.meta[f"immobilize.read.{param.name}"] = value
+    return value
+
+
+def _reader_options(command):
+    """The PART reading options: --flatten TOL and --contour K (see docs/formats.md)."""
+    command = click.option(
+        "--contour", type=click.IntRange(min=0), default=None, metavar="K",
+        expose_value=False, callback=_remember_read_option,
+        help="Read outline K (0-based, file order) of a file holding several.")(command)
+    return click.option(
+        "--flatten", type=float, default=None, metavar="TOL", expose_value=False,
+        callback=_remember_read_option,
+        help="Replace curves in SVG/DXF parts by chords within TOL (part units); "
+             "without it curves are an error.")(command)
+
+
+def _read_part(part: str) -> Polygon:
+    meta = click.get_current_context().meta
+    return Polygon.from_file(part, flatten=meta.get("immobilize.read.flatten"),
+                             contour=meta.get("immobilize.read.contour"))
+
+
 class _OutputError(ImmobilizeError):
     """A file we were asked to write cannot be written."""
 
@@ -54,10 +85,11 @@ def cli() -> None:
 
 @cli.command()
 @_PART
+@_reader_options
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of text.")
 def info(part: str, as_json: bool) -> None:
     """Describe a part: edges, concave vertices, orientation, bounding box."""
-    polygon = Polygon.from_file(part)
+    polygon = _read_part(part)
     data = polygon.info()
     if as_json:
         click.echo(json.dumps(data, indent=2))
@@ -81,6 +113,7 @@ def info(part: str, as_json: bool) -> None:
 
 @cli.command()
 @_PART
+@_reader_options
 @_FINGERS
 @_MU
 @click.option("--json", "as_json", is_flag=True, help="Print the FORMATS.md JSON object.")
@@ -88,7 +121,7 @@ def check(part: str, fingers: tuple[str, ...], mu: str | None, as_json: bool) ->
     """Decide form closure, force closure (with --mu) and second-order immobility."""
     parsed = [parse_finger(f) for f in fingers]
     mu_value = as_mu(mu)
-    polygon = Polygon.from_file(part)
+    polygon = _read_part(part)
     if not parsed:
         raise click.UsageError("no fingers given; add --finger e<i>:<t> or --finger v<i>")
     result = polygon.check(parsed, mu=mu_value)
@@ -113,6 +146,7 @@ def check(part: str, fingers: tuple[str, ...], mu: str | None, as_json: bool) ->
 
 @cli.command()
 @_PART
+@_reader_options
 @_FINGERS
 @_MU
 @click.option("--output", "-o", "output", required=True, metavar="OUT.svg",
@@ -127,7 +161,7 @@ def plot(part: str, fingers: tuple[str, ...], mu: str | None, output: str) -> No
                            "only .svg is supported for now")
     parsed = [parse_finger(f) for f in fingers]
     mu_value = as_mu(mu)
-    polygon = Polygon.from_file(part)
+    polygon = _read_part(part)
     svg = render_svg(polygon, parsed, mu=mu_value, title=part)
     try:
         Path(output).write_text(svg, encoding="utf-8")
@@ -138,6 +172,7 @@ def plot(part: str, fingers: tuple[str, ...], mu: str | None, output: str) -> No
 
 @cli.command()
 @_PART
+@_reader_options
 @click.option("--kind", default="form", show_default=True, metavar="KIND",
               help="form (frictionless form closure; force and second-order are coming).")
 @click.option("--format", "fmt", type=click.Choice(["jsonl", "csv"]), default="jsonl",
@@ -152,7 +187,7 @@ def plot(part: str, fingers: tuple[str, ...], mu: str | None, output: str) -> No
 def enumerate(part: str, kind: str, fmt: str, output: str | None, include_redundant: bool,
               count_only: bool, max_fingers: int) -> None:
     """Every minimal combination of fingers that immobilizes the part, with a witness."""
-    polygon = Polygon.from_file(part)
+    polygon = _read_part(part)
     progress = _progress_bar() if sys.stderr.isatty() else None
     if count_only:
         try:

@@ -69,12 +69,18 @@ class Polygon:
         self._vertices.flags.writeable = False
 
     @classmethod
-    def from_file(cls, path: str | os.PathLike) -> "Polygon":
-        """Read a part file (see FORMATS.md).
+    def from_file(cls, path: str | os.PathLike, *, flatten: float | None = None,
+                  contour: int | None = None) -> "Polygon":
+        """Read a part file: JSON (FORMATS.md), SVG, DXF, WKT, GeoJSON or CSV, by suffix.
 
         Parameters
         ----------
         path : str or path-like
+        flatten : float, optional
+            Replace curves (SVG, DXF) by chords within this distance, in the part's
+            unit; without it a curve is an error naming it (see docs/formats.md).
+        contour : int, optional
+            Which outline to read (0-based, file order) when a file holds several.
 
         Returns
         -------
@@ -88,10 +94,11 @@ class Polygon:
         Examples
         --------
         >>> part = Polygon.from_file("examples/bracket.json")  # doctest: +SKIP
+        >>> part = Polygon.from_file("bracket.dxf", flatten=0.01)  # doctest: +SKIP
         """
         from immobilize.io import read_part
 
-        return read_part(path)
+        return read_part(path, flatten=flatten, contour=contour)
 
     # -- description -------------------------------------------------------------
 
