@@ -51,10 +51,13 @@ def candidates(part: Polygon) -> int:
     return total
 
 
-def write_only(records: int, path: Path) -> float:
-    line = ('{"kind": "form", "features": ["e0", "e5", "e9", "e12"], "fingers": 4, "redundant": false, '
-            '"witness": [{"feature": "e0", "t": 0.4166666666666667}, {"feature": "e5", "t": 0.4166666666666667}, '
-            '{"feature": "e9", "t": 0.4166666666666667}, {"feature": "e12", "t": 0.4166666666666667}]}\n')
+FORM_LINE = ('{"kind": "form", "features": ["e0", "e5", "e9", "e12"], "fingers": 4, "redundant": false, '
+             '"witness": [{"feature": "e0", "t": 0.4166666666666667}, {"feature": "e5", "t": 0.4166666666666667}, '
+             '{"feature": "e9", "t": 0.4166666666666667}, {"feature": "e12", "t": 0.4166666666666667}]}\n')
+
+
+def write_only(records: int, path: Path, line: str = FORM_LINE) -> float:
+    """Seconds to only write `records` copies of a typical record line from Python."""
     t0 = time.perf_counter()
     with open(path, "w") as f:
         chunk = line * 1000

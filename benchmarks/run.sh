@@ -4,3 +4,4 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 .venv/bin/python benchmarks/batch_check.py "$@"
 .venv/bin/python benchmarks/enumerate_form.py
+.venv/bin/python benchmarks/enumerate_force.py

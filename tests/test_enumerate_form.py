@@ -104,10 +104,18 @@ def test_cli_writes_a_file(tmp_path):
     assert any(json.loads(x)["redundant"] for x in lines)
 
 
-def test_cli_unknown_kind_is_a_clear_error():
-    r = _run("enumerate", "examples/bracket.json", "--kind", "force")
-    assert r.returncode == 2
-    assert len(r.stderr.strip().splitlines()) == 1 and "force" in r.stderr
+@pytest.mark.parametrize("args,word", [
+    (["--kind", "second-order"], "second-order"),
+    (["--kind", "force"], "--mu"),
+    (["--kind", "form", "--mu", "0.3"], "--mu"),
+    (["--kind", "force", "--mu", "-0.1"], "mu"),
+    (["--kind", "force", "--mu", "0.3", "--max-fingers", "4"], "max_fingers"),
+])
+def test_cli_bad_kind_or_mu_is_a_clear_error(args, word):
+    r = _run("enumerate", "examples/bracket.json", *args)
+    assert r.returncode == 2, r.stdout
+    assert len(r.stderr.strip().splitlines()) == 1 and word in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr
 
 
 def test_rectilinear_four_edge_counts_come_from_the_products():

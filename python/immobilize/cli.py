@@ -174,7 +174,11 @@ def plot(part: str, fingers: tuple[str, ...], mu: str | None, output: str) -> No
 @_PART
 @_reader_options
 @click.option("--kind", default="form", show_default=True, metavar="KIND",
-              help="form (frictionless form closure; force and second-order are coming).")
+              help="form (frictionless form closure, up to 4 fingers), force (Coulomb "
+                   "friction, up to 3 fingers; needs --mu) or all (both; second order is "
+                   "coming).")
+@click.option("--mu", default=None, metavar="MU",
+              help="Friction coefficient for --kind force/all (decimal or p/q).")
 @click.option("--format", "fmt", type=click.Choice(["jsonl", "csv"]), default="jsonl",
               show_default=True, help="Record format.")
 @click.option("--output", "-o", "output", default=None, metavar="FILE",
@@ -183,26 +187,47 @@ def plot(part: str, fingers: tuple[str, ...], mu: str | None, output: str) -> No
               help="Also report combinations of which a proper sub-multiset already holds.")
 @click.option("--count", "count_only", is_flag=True,
               help="Print counts per kind and combination type instead of records.")
-@click.option("--max-fingers", type=click.IntRange(2, 4), default=4, show_default=True)
-def enumerate(part: str, kind: str, fmt: str, output: str | None, include_redundant: bool,
-              count_only: bool, max_fingers: int) -> None:
+@click.option("--max-fingers", type=click.IntRange(2, 4), default=None,
+              help="At most 4 for form closure (default 4), 3 for force closure (default 3).")
+def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None,
+              include_redundant: bool, count_only: bool, max_fingers: int | None) -> None:
     """Every minimal combination of fingers that immobilizes the part, with a witness."""
+    if kind not in ("form", "force", "all"):
+        raise click.UsageError(f"--kind {kind!r}: expected form, force or all "
+                               "(second-order enumeration is being built)")
+    if kind in ("force", "all") and mu is None:
+        raise click.UsageError(f"--kind {kind} needs --mu MU (the friction coefficient)")
+    if kind == "form" and mu is not None:
+        raise click.UsageError("--mu is for --kind force or all (form closure is frictionless)")
     polygon = _read_part(part)
+    jobs = [("form", None), ("force", mu)] if kind == "all" else [(kind, mu)]
+    fingers = {k: (None if max_fingers is None else
+                   (min(max_fingers, 3) if kind == "all" and k == "force" else max_fingers))
+               for k, _ in jobs}
     progress = _progress_bar() if sys.stderr.isatty() else None
     if count_only:
+        counts = {}
         try:
-            counts = polygon.count(kind, include_redundant=include_redundant,
-                                   max_fingers=max_fingers, progress=progress)
+            for k, m in jobs:
+                counts.update(polygon.count(k, mu=m, include_redundant=include_redundant,
+                                            max_fingers=fingers[k], progress=progress))
         finally:
             if progress is not None:
                 click.echo("", err=True)
         click.echo(json.dumps(counts))
         return
+    if kind == "all" and fmt == "csv":
+        raise click.UsageError("--kind all writes JSONL only (the CSV columns differ per kind)")
     sys.stdout.flush()
+    written = 0
     try:
-        written = polygon.write_grasps(output, kind=kind, format=fmt,
-                                       include_redundant=include_redundant,
-                                       max_fingers=max_fingers, progress=progress)
+        if output is not None and len(jobs) > 1:
+            open(output, "w").close()  # one file for all kinds, appended in turn
+        for k, m in jobs:
+            written += polygon.write_grasps(output, kind=k, mu=m, format=fmt,
+                                            include_redundant=include_redundant,
+                                            max_fingers=fingers[k], progress=progress,
+                                            append=len(jobs) > 1)
     except OSError as exc:
         if isinstance(exc, BrokenPipeError):
             raise

@@ -303,19 +303,25 @@ class Polygon:
 
     # ------------------------------------------------------------------ enumeration
 
-    def enumerate(self, kind: str = "form", *, include_redundant: bool = False,
-                  max_fingers: int = 4, algorithm: str = "auto") -> np.ndarray:
+    def enumerate(self, kind: str = "form", *, mu=None, include_redundant: bool = False,
+                  max_fingers: int | None = None, algorithm: str = "auto") -> np.ndarray:
         """Every minimal combination of fingers that can immobilize the part.
 
         Parameters
         ----------
-        kind : {"form"}
+        kind : {"form", "force"}
             ``"form"``: frictionless form closure with at most four fingers on edges and
             concave vertices (every combination type, two fingers on one edge included).
+            ``"force"``: force closure with Coulomb friction ``mu`` and at most three
+            fingers (every combination type: two edges, a concave vertex and an edge,
+            two or three concave vertices, three edges, ...); with ``mu = 0`` exactly the
+            form-closure combinations of at most three fingers.
+        mu : float, Fraction or str
+            The friction coefficient (``kind="force"`` only), ``>= 0``.
         include_redundant : bool
             Also return combinations of which a proper sub-multiset already holds.
         max_fingers : int
-            At most 4.
+            At most 4 for ``"form"`` (default 4), at most 3 for ``"force"`` (default 3).
         algorithm : {"auto", "loop"}
             ``"auto"`` picks the fastest exact routine per combination type;
             ``"loop"`` decides every candidate multiset (the brute-force baseline, for
@@ -328,7 +334,8 @@ class Polygon:
             fields ``features`` (int64, 4; feature index, -1 past ``fingers``),
             ``is_vertex`` (bool, 4), ``t`` (float64, 4; the witness placement, NaN for
             vertex fingers and padding), ``fingers`` (uint8), ``redundant`` (bool) and
-            ``t_rounded`` (bool). Every witness is in form closure (checked exactly).
+            ``t_rounded`` (bool). Every witness is in form (force) closure, checked
+            exactly.
             ``t_rounded`` marks the rare combination whose form-closure placements are
             all too close to a vertex for doubles: ``t`` is then rounded, and
             :meth:`witness` gives the exact placement (the JSONL records carry it as
@@ -341,16 +348,15 @@ class Polygon:
         >>> len(grasps), Polygon.feature_names(grasps[0])
         (5, ['e0', 'e5', 'v3'])
         """
-        _check_kind(kind)
-        raw = self._core.enumerate_form(include_redundant, _max_fingers(max_fingers), True,
-                                        _fast(algorithm))
+        k, mu_core = _job(kind, mu, max_fingers)
+        raw = self._core.enumerate_form(include_redundant, k, True, _fast(algorithm), mu_core)
         out = np.zeros(len(raw["fingers"]), dtype=GRASP_DTYPE)
         for name in ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded"):
             out[name] = raw[name]
         return out
 
-    def iter_enumerate(self, kind: str = "form", *, batch_size: int = 65536,
-                       include_redundant: bool = False, max_fingers: int = 4):
+    def iter_enumerate(self, kind: str = "form", *, mu=None, batch_size: int = 65536,
+                       include_redundant: bool = False, max_fingers: int | None = None):
         """:meth:`enumerate` as an iterator of structured-array batches, for results too
         large to hold at once.
 
@@ -374,18 +380,18 @@ class Polygon:
         >>> sum(len(b) for b in part.iter_enumerate("form", batch_size=2))
         5
         """
-        _check_kind(kind)
+        k, mu_core = _job(kind, mu, max_fingers)
         if int(batch_size) < 1:
             raise InvalidGraspError(f"batch_size {batch_size!r}: expected a positive integer",
                                     kind="bad-batch-size")
-        for raw in self._core.iter_form(include_redundant, _max_fingers(max_fingers), int(batch_size)):
+        for raw in self._core.iter_form(include_redundant, k, int(batch_size), mu_core):
             out = np.zeros(len(raw["fingers"]), dtype=GRASP_DTYPE)
             for name in ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded"):
                 out[name] = raw[name]
             yield out
 
-    def count(self, kind: str = "form", *, include_redundant: bool = False,
-              max_fingers: int = 4, algorithm: str = "auto", progress=None) -> dict:
+    def count(self, kind: str = "form", *, mu=None, include_redundant: bool = False,
+              max_fingers: int | None = None, algorithm: str = "auto", progress=None) -> dict:
         """Number of combinations per combination type, without building witnesses.
 
         Counts come from sorted-list products and walk counters, never one record at a
@@ -395,21 +401,21 @@ class Polygon:
         Returns
         -------
         dict
-            ``{"form": {"4e": 123, "1v+2e": 4, "4e(1x2)": 7, ...}}``; ``(1x2)`` marks one
-            edge carrying two fingers.
+            ``{"form": {"4e": 123, "1v+2e": 4, "4e(1x2)": 7, ...}}`` (``{"force": ...}``
+            for ``kind="force"``); ``(1x2)`` marks one edge carrying two fingers.
 
         Examples
         --------
         >>> Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]]).count()
         {'form': {'1v+2e': 1, '4e': 4}}
         """
-        _check_kind(kind)
-        return {"form": dict(self._core.count_form(include_redundant, _max_fingers(max_fingers),
-                                                   _fast(algorithm), progress))}
+        k, mu_core = _job(kind, mu, max_fingers)
+        return {kind: dict(self._core.count_form(include_redundant, k, _fast(algorithm), progress,
+                                                 mu_core))}
 
-    def write_grasps(self, path=None, *, kind: str = "form", format: str = "jsonl",
-                     include_redundant: bool = False, max_fingers: int = 4,
-                     progress=None) -> int:
+    def write_grasps(self, path=None, *, kind: str = "form", mu=None, format: str = "jsonl",
+                     include_redundant: bool = False, max_fingers: int | None = None,
+                     progress=None, append: bool = False) -> int:
         """Stream every combination as FORMATS.md records to a file (or standard output).
 
         The engine writes the records itself, as they are found, so memory stays flat.
@@ -421,18 +427,20 @@ class Polygon:
         format : {"jsonl", "csv"}
         progress : callable, optional
             Called as ``progress(done, total)`` (work units) between chunks.
+        append : bool
+            Append to ``path`` instead of replacing it.
 
         Returns
         -------
         int
             Number of records written.
         """
-        _check_kind(kind)
+        k, mu_core = _job(kind, mu, max_fingers)
         if format not in ("jsonl", "csv"):
             raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
         target = None if path is None else os.fspath(path)
-        return self._core.write_form(target, format, include_redundant,
-                                     _max_fingers(max_fingers), progress)
+        return self._core.write_form(target, format, include_redundant, k, progress, mu_core,
+                                     append)
 
     def witness(self, features) -> list[Finger] | None:
         """An exact form-closure placement for a combination, or None if it has none.
@@ -518,11 +526,26 @@ GRASP_DTYPE = np.dtype([("features", np.int64, (4,)), ("is_vertex", np.bool_, (4
                         ("t_rounded", np.bool_)])
 
 
-def _check_kind(kind: str) -> None:
-    if kind != "form":
-        raise InvalidGraspError(
-            f"kind {kind!r}: only 'form' enumeration is available so far "
-            "(force and second-order enumeration are being built)", kind="bad-kind")
+def _job(kind: str, mu, max_fingers) -> tuple[int, tuple[int, int] | None]:
+    """Validated (max_fingers, mu for the core) of an enumeration."""
+    if kind == "form":
+        if mu is not None:
+            raise InvalidGraspError("mu is only for kind='force' (form closure is frictionless)",
+                                    kind="bad-mu")
+        return _max_fingers(4 if max_fingers is None else max_fingers), None
+    if kind == "force":
+        m = as_mu(mu)
+        if m is None:
+            raise InvalidGraspError("kind 'force' needs a friction coefficient mu (--mu MU)",
+                                    kind="bad-mu")
+        k = 3 if max_fingers is None else max_fingers
+        if not isinstance(k, int) or not 2 <= k <= 3:
+            raise InvalidGraspError(f"max_fingers = {k!r}: expected 2 or 3 for force closure",
+                                    kind="bad-max-fingers")
+        return k, mu_to_core(m)
+    raise InvalidGraspError(
+        f"kind {kind!r}: expected 'form' or 'force' (second-order enumeration is being built)",
+        kind="bad-kind")
 
 
 def _fast(algorithm: str) -> bool:

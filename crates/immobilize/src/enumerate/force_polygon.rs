@@ -95,6 +95,33 @@ struct Corner {
     local: [f64; 3],
     unit: [f64; 2],
     point: [f64; 2],
+    /// `(unit, point x unit)`: the wrench of the unit force, for the filters.
+    wf: [f64; 3],
+}
+
+/// An extreme ray of the cone of wrenches that a pair of features cannot resist: a
+/// wrench `s = +-(g_i x g_j)` with `s . g >= 0` for every corner g of the pair.
+struct Ray {
+    /// `s` in doubles, largest component 1.
+    f: [f64; 3],
+    gi: usize,
+    gj: usize,
+    neg: bool,
+    exact: Option<[Dyadic; 3]>,
+}
+
+impl Ray {
+    fn exact(&mut self, t: &Table) -> &[Dyadic; 3] {
+        let (gi, gj, neg) = (self.gi, self.gj, self.neg);
+        self.exact.get_or_insert_with(|| {
+            let c = cross3(&t.corners[gi].exact, &t.corners[gj].exact);
+            if neg {
+                [c[0].neg(), c[1].neg(), c[2].neg()]
+            } else {
+                c
+            }
+        })
+    }
 }
 
 /// A contiguous arc of force directions: angles `start .. start + width` (radians).
@@ -124,6 +151,8 @@ struct Table {
     classes: Vec<Class>,
     /// Bound on |p| over the part (torques of unit forces).
     radius: f64,
+    /// The part's size (bounding-box diagonal), the length unit of the witnesses.
+    size: f64,
 }
 
 const PER: usize = 4;
@@ -186,7 +215,9 @@ impl Table {
             let l = source.about(centre).eval::<Approx>();
             let (fx, fy) = (approx[0].v, approx[1].v);
             let norm = fx.hypot(fy);
-            Corner { approx, exact, local: [l[0].v, l[1].v, l[2].v], unit: [fx / norm, fy / norm], point: p }
+            let unit = [fx / norm, fy / norm];
+            let wf = [unit[0], unit[1], p[0] * unit[1] - p[1] * unit[0]];
+            Corner { approx, exact, local: [l[0].v, l[1].v, l[2].v], unit, point: p, wf }
         };
         let mut corners = Vec::with_capacity(features.len() * PER);
         for f in &features {
@@ -230,7 +261,8 @@ impl Table {
             })
             .collect();
         let classes = Self::classes(part, &features, &corners, &arcs);
-        Table { features, corners, arcs, classes, radius }
+        let size = part.diameter_bound();
+        Table { features, corners, arcs, classes, radius, size }
     }
 
     /// Groups features whose cone directions are exactly parallel (and same-sensed).
@@ -382,36 +414,33 @@ impl SpanPredicates for Sel<'_> {
     }
 }
 
-/// The exact separating wrench of a failed test, in doubles (finite, or `None`).
-fn separator_f64(sel: &Sel<'_>, sep: Separator) -> Option<[f64; 3]> {
-    let Separator::Pair { i, j, sign } = sep else { return None };
-    let c = cross3(&sel.corner(i).exact, &sel.corner(j).exact);
-    let s = if sign == Sign::Negative { -1.0 } else { 1.0 };
-    let v = [s * c[0].to_f64(), s * c[1].to_f64(), s * c[2].to_f64()];
-    let m = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    if !(m.is_finite() && m > 0.0) {
-        return None;
-    }
-    Some([v[0] / m, v[1] / m, v[2] / m])
-}
-
 /// Largest uncovered gap of a few arcs: `(start, length)`; length 0 when covered.
 fn max_gap(arcs: &[Arc]) -> (f64, f64) {
     let tau = std::f64::consts::TAU;
     if arcs.iter().any(|a| a.width >= tau) {
         return (0.0, 0.0);
     }
-    let mut v: Vec<Arc> = arcs.to_vec();
-    v.sort_by(|a, b| a.start.total_cmp(&b.start));
-    let mut best = (0.0, 0.0);
-    let mut end = v[0].start + v[0].width;
-    for a in &v[1..] {
-        if a.start > end && a.start - end > best.1 {
-            best = (end, a.start - end);
+    // Pieces within [0, tau): an arc past tau wraps to the start.
+    let mut v: Vec<(f64, f64)> = Vec::with_capacity(2 * arcs.len());
+    for a in arcs {
+        let end = a.start + a.width;
+        if end > tau {
+            v.push((a.start, tau));
+            v.push((0.0, end - tau));
+        } else {
+            v.push((a.start, end));
         }
-        end = end.max(a.start + a.width);
     }
-    let wrap_gap = v[0].start + tau - end;
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut best = (0.0, 0.0);
+    let mut end = v[0].1;
+    for &(s, e) in &v[1..] {
+        if s > end && s - end > best.1 {
+            best = (end, s - end);
+        }
+        end = end.max(e);
+    }
+    let wrap_gap = v[0].0 + tau - end;
     if wrap_gap > best.1 {
         best = (wrap(end), wrap_gap);
     }
@@ -498,9 +527,40 @@ struct Scratch {
 }
 
 impl Table {
-    /// Features `z` (in any order) whose corners might break the separator `s`, among
-    /// the classes that can close the gap; everything else is proven not to complete.
-    fn select(&self, s: [f64; 3], gap: (f64, f64), sc: &mut Scratch) {
+    /// An upper bound on how many features [`Table::select`] returns for the ray `s`
+    /// (binary searches only): the ray to select with is the one that keeps fewest.
+    fn selection_bound(&self, s: [f64; 3], gap: (f64, f64)) -> usize {
+        let pi = std::f64::consts::PI;
+        let slack = TORQUE_MARGIN * (1.0 + self.radius) * (s[0].abs() + s[1].abs() + s[2].abs());
+        let mut total = 0;
+        for cl in &self.classes {
+            if gap.1 > pi + ANGLE_MARGIN && !arc_splits_gap(cl.arc, gap.0, gap.1) {
+                continue;
+            }
+            for (d, u) in cl.dirs.iter().enumerate() {
+                let base = s[0] * u[0] + s[1] * u[1];
+                total += if s[2] > 0.0 {
+                    cl.by_min[d].partition_point(|x| x.0 < (slack - base) / s[2])
+                } else if s[2] < 0.0 {
+                    let l = &cl.by_max[d];
+                    l.len() - l.partition_point(|x| x.0 <= (slack - base) / s[2])
+                } else if base <= slack {
+                    cl.by_min[d].len()
+                } else {
+                    0
+                };
+            }
+        }
+        total
+    }
+
+    /// Features `z` (in any order) with a corner that breaks the separator (`s . g < 0`),
+    /// among the classes that can close the gap; every other feature is proven not to
+    /// complete the pair. `s` is the exact separator `exact` in doubles (scaled): sorted
+    /// keys settle every corner whose sign the doubles decide with a wide margin, and
+    /// the few inside the margin (exact zeros: collinear corners, 45-degree cones on
+    /// rectilinear parts) are decided exactly.
+    fn select(&self, s: [f64; 3], exact: &[Dyadic; 3], gap: (f64, f64), sc: &mut Scratch) {
         sc.out.clear();
         sc.round = sc.round.wrapping_add(1);
         if sc.round == 0 {
@@ -508,31 +568,48 @@ impl Table {
             sc.round = 1;
         }
         let pi = std::f64::consts::PI;
-        let slack = TORQUE_MARGIN * (s[0].abs() + s[1].abs() + s[2].abs() * (1.0 + self.radius));
+        let slack = TORQUE_MARGIN * (1.0 + self.radius) * (s[0].abs() + s[1].abs() + s[2].abs());
+        let breaks = |z: u32, d: usize, is_edge: bool| {
+            let b = z as usize * PER + d;
+            let neg = |i: usize| crate::kernel::dot3(exact, &self.corners[i].exact).sign() == Sign::Negative;
+            neg(b) || (is_edge && neg(b + 2))
+        };
         for cl in &self.classes {
             if gap.1 > pi + ANGLE_MARGIN && !arc_splits_gap(cl.arc, gap.0, gap.1) {
                 continue;
             }
+            let is_edge = cl.dirs.len() == 2;
             for (d, u) in cl.dirs.iter().enumerate() {
-                // Cut when base + s2 * key < slack.
+                // A corner breaks s when base + s2 * key < 0: surely below -slack,
+                // possibly up to +slack.
                 let base = s[0] * u[0] + s[1] * u[1];
-                let take: &[(f64, u32)] = if s[2] > 0.0 {
-                    let thr = (slack - base) / s[2];
+                let (sure, maybe): (&[(f64, u32)], &[(f64, u32)]) = if s[2] > 0.0 {
                     let l = &cl.by_min[d];
-                    &l[..l.partition_point(|x| x.0 < thr)]
+                    let lo = l.partition_point(|x| x.0 < (-slack - base) / s[2]);
+                    let hi = l.partition_point(|x| x.0 < (slack - base) / s[2]);
+                    (&l[..lo], &l[lo..hi.max(lo)])
                 } else if s[2] < 0.0 {
-                    let thr = (slack - base) / s[2];
                     let l = &cl.by_max[d];
-                    &l[l.partition_point(|x| x.0 <= thr)..]
-                } else if base < slack {
-                    &cl.by_min[d][..]
+                    let lo = l.partition_point(|x| x.0 <= (slack - base) / s[2]);
+                    let hi = l.partition_point(|x| x.0 <= (-slack - base) / s[2]);
+                    (&l[hi.max(lo)..], &l[lo..hi.max(lo)])
+                } else if base < -slack {
+                    (&cl.by_min[d][..], &[])
+                } else if base <= slack {
+                    (&[], &cl.by_min[d][..])
                 } else {
-                    &[]
+                    (&[], &[])
                 };
-                for &(_, z) in take {
+                for &(_, z) in sure {
                     let st = &mut sc.stamp[z as usize];
                     if *st != sc.round {
                         *st = sc.round;
+                        sc.out.push(z);
+                    }
+                }
+                for &(_, z) in maybe {
+                    if sc.stamp[z as usize] != sc.round && breaks(z, d, is_edge) {
+                        sc.stamp[z as usize] = sc.round;
                         sc.out.push(z);
                     }
                 }
@@ -546,18 +623,43 @@ fn closes(t: &Table, feats: &[u32]) -> Result<(), Option<Separator>> {
     separating_pair(&Sel::of(t, feats))
 }
 
-/// Positive weights (doubles) balancing the corners of `feats`, or `None`.
+/// Positive weights (doubles) balancing the corners of `feats`, or `None`: the
+/// analytic centre of the balancing weights, so that no corner is starved and the
+/// placements come out well inside the force-closure region.
 fn float_weights(t: &Table, feats: &[u32]) -> Option<Vec<f64>> {
-    let g: Vec<[f64; 3]> =
-        feats.iter().flat_map(|&f| (0..PER).map(move |c| f as usize * PER + c)).map(|i| t.corners[i].local).collect();
+    // Torque in units of the part's size (a linear change of wrench coordinates keeps
+    // every balance), each corner scaled to unit length.
+    let size = t.size;
+    let g: Vec<[f64; 3]> = feats
+        .iter()
+        .flat_map(|&f| (0..PER).map(move |c| f as usize * PER + c))
+        .map(|i| {
+            let w = t.corners[i].local;
+            [w[0], w[1], w[2] / size]
+        })
+        .collect();
     let k = g.len();
     let scale: Vec<f64> = g.iter().map(|w| (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()).collect();
     let g: Vec<[f64; 3]> = g.iter().zip(&scale).map(|(w, s)| [w[0] / s, w[1] / s, w[2] / s]).collect();
+    let mut lam = vec![1.0 / k as f64; k];
+    if !centre(&g, &mut lam) {
+        lam = triple_start(&g)?;
+        let total: f64 = lam.iter().sum();
+        lam.iter_mut().for_each(|l| *l /= total);
+        if !centre(&g, &mut lam) {
+            return None;
+        }
+    }
+    Some(lam.iter().zip(&scale).map(|(l, s)| l / s).collect())
+}
+
+/// Positive balancing weights from one decomposition per corner: `-g` as a
+/// nonnegative combination of three corners (the fallback start of [`centre`]).
+fn triple_start(g: &[[f64; 3]]) -> Option<Vec<f64>> {
+    let k = g.len();
     let det = |a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]| {
         a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])
     };
-    // For each corner g, -g as a nonnegative combination of three corners; the sum of
-    // all these balances with every weight at least 1.
     let mut lam = vec![0.0; k];
     for q in 0..k {
         let neg = [-g[q][0], -g[q][1], -g[q][2]];
@@ -566,17 +668,12 @@ fn float_weights(t: &Table, feats: &[u32]) -> Option<Vec<f64>> {
             for b in a + 1..k {
                 for c in b + 1..k {
                     let d = det(&g[a], &g[b], &g[c]);
-                    if d.abs() < 1e-9 {
+                    if d.abs() < 1e-12 {
                         continue;
                     }
                     let x = [det(&neg, &g[b], &g[c]) / d, det(&g[a], &neg, &g[c]) / d, det(&g[a], &g[b], &neg) / d];
-                    let lo = x[0].min(x[1]).min(x[2]);
-                    if lo >= 0.0 {
-                        // Prefer well-conditioned triples (larger |det|).
-                        let score = d.abs();
-                        if best.is_none_or(|b| score > b.0) {
-                            best = Some((score, [a, b, c], x));
-                        }
+                    if x[0].min(x[1]).min(x[2]) >= 0.0 && best.is_none_or(|b| d.abs() > b.0) {
+                        best = Some((d.abs(), [a, b, c], x));
                     }
                 }
             }
@@ -587,7 +684,82 @@ fn float_weights(t: &Table, feats: &[u32]) -> Option<Vec<f64>> {
             lam[tri[l]] += x[l];
         }
     }
-    Some(lam.iter().zip(&scale).map(|(l, s)| l / s).collect())
+    Some(lam)
+}
+
+/// Newton's method (with an infeasible start) for the analytic centre of
+/// `{l > 0 : sum l_i g_i = 0, sum l_i = 1}`, the maximiser of `sum log l_i`. Returns
+/// whether it converged to positive weights that balance to rounding.
+fn centre(g: &[[f64; 3]], lam: &mut [f64]) -> bool {
+    let k = g.len();
+    let residual = |lam: &[f64]| {
+        let mut r = [0.0f64, 0.0, 0.0, -1.0];
+        for i in 0..k {
+            for c in 0..3 {
+                r[c] += lam[i] * g[i][c];
+            }
+            r[3] += lam[i];
+        }
+        r
+    };
+    let balanced = |lam: &[f64]| residual(lam).iter().all(|x| x.abs() < 1e-12) && lam.iter().all(|&l| l > 0.0);
+    for _ in 0..60 {
+        let r = residual(lam);
+        let mut m = [[0.0f64; 5]; 4];
+        for i in 0..k {
+            let b = [g[i][0], g[i][1], g[i][2], 1.0];
+            let d2 = lam[i] * lam[i];
+            for row in 0..4 {
+                for col in 0..4 {
+                    m[row][col] += d2 * b[row] * b[col];
+                }
+            }
+        }
+        // M y = 2 B l - b = B l + r, with r = B l - b.
+        for row in 0..4 {
+            let bl = if row == 3 { r[3] + 1.0 } else { r[row] };
+            m[row][4] = bl + r[row];
+        }
+        for col in 0..4 {
+            let piv = (col..4).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs())).unwrap();
+            m.swap(col, piv);
+            if m[col][col].abs() < 1e-300 {
+                return false;
+            }
+            for row in 0..4 {
+                if row != col {
+                    let f = m[row][col] / m[col][col];
+                    for c in col..5 {
+                        m[row][c] -= f * m[col][c];
+                    }
+                }
+            }
+        }
+        let y: Vec<f64> = (0..4).map(|row| m[row][4] / m[row][row]).collect();
+        let mut step = 1.0f64;
+        let mut change = 0.0f64;
+        let delta: Vec<f64> = (0..k)
+            .map(|i| {
+                let by = g[i][0] * y[0] + g[i][1] * y[1] + g[i][2] * y[2] + y[3];
+                let d = lam[i] - lam[i] * lam[i] * by;
+                if d < 0.0 {
+                    step = step.min(0.9 * lam[i] / -d);
+                }
+                change = change.max((d / lam[i]).abs());
+                d
+            })
+            .collect();
+        if !step.is_finite() || step <= 0.0 {
+            return false;
+        }
+        for i in 0..k {
+            lam[i] += step * delta[i];
+        }
+        if change < 1e-7 && balanced(lam) {
+            return true;
+        }
+    }
+    balanced(lam)
 }
 
 /// Exact positive weights balancing the corners of `feats` (which positively span).
@@ -738,6 +910,122 @@ fn grasp(part: &Polygon, t: &Table, mu: &ExactParam, pairs: &PairSet, h: &Hit, w
     FormGrasp { features, redundant: h.redundant, witness }
 }
 
+/// Every extreme separating ray of a pair that does not close (its exact positive-span
+/// scan, run to the end instead of stopping at the first separator).
+fn pair_rays(t: &Table, a: u32, b: u32) -> (Vec<Ray>, bool) {
+    let sel = Sel::of(t, &[a, b]);
+    let m = sel.len;
+    let mut rays = Vec::new();
+    let mut complete = true;
+    for i in 0..m {
+        for j in i + 1..m {
+            if sel.parallel(i, j) {
+                continue;
+            }
+            let (mut pos, mut neg) = (false, false);
+            for k in 0..m {
+                if k == i || k == j {
+                    continue;
+                }
+                match sel.orient(i, j, k) {
+                    Sign::Positive => pos = true,
+                    Sign::Negative => neg = true,
+                    Sign::Zero => {}
+                }
+                if pos && neg {
+                    break;
+                }
+            }
+            if pos && neg {
+                continue;
+            }
+            let (gi, gj) = (sel.idx[i] as usize, sel.idx[j] as usize);
+            let c = cross3(&t.corners[gi].approx, &t.corners[gj].approx);
+            let mx = c.iter().fold(0.0f64, |x, y| x.max(y.v.abs()));
+            let err = c.iter().fold(0.0f64, |x, y| x.max(y.e));
+            let mut ray = Ray { f: [0.0; 3], gi, gj, neg, exact: None };
+            let sgn = if neg { -1.0 } else { 1.0 };
+            let v = if mx.is_finite() && err <= 1e-12 * mx {
+                [sgn * c[0].v, sgn * c[1].v, sgn * c[2].v]
+            } else {
+                // Cancellation: the doubles of the exact ray (its sign already applied).
+                let e = ray.exact(t);
+                [e[0].to_f64(), e[1].to_f64(), e[2].to_f64()]
+            };
+            let mx = v.iter().fold(0.0f64, |x, y| x.max(y.abs()));
+            if !(mx.is_finite() && mx > 0.0) {
+                complete = false; // no usable double: skipping a filter is safe
+                continue;
+            }
+            ray.f = [v[0] / mx, v[1] / mx, v[2] / mx];
+            rays.push(ray);
+        }
+    }
+    let complete = complete && !rays.is_empty();
+    (rays, complete)
+}
+
+/// The exact positive-span test of the corners of `(a, b, c)` when `c` is known to
+/// break every extreme ray of the pair `(a, b)`: then no pair of corners of `a` and `b`
+/// can separate (each either has corners of the pair on both sides or is a ray, which
+/// `c` breaks), so only the pairs with a corner of `c` are scanned (38 of 66).
+fn closes_after_rays(t: &Table, a: u32, b: u32, c: u32) -> bool {
+    let sel = Sel::of(t, &[a, b, c]);
+    let m = sel.len;
+    for j in 2 * PER..m {
+        for i in 0..j {
+            if sel.parallel(i, j) {
+                continue;
+            }
+            let (mut pos, mut neg) = (false, false);
+            for k in 0..m {
+                if k == i || k == j {
+                    continue;
+                }
+                match sel.orient(i, j, k) {
+                    Sign::Positive => pos = true,
+                    Sign::Negative => neg = true,
+                    Sign::Zero => {}
+                }
+                if pos && neg {
+                    break;
+                }
+            }
+            if !(pos && neg) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Does some corner of feature `z` break the ray (`s . g < 0`, exactly)? Doubles with a
+/// wide margin first, the exact sign only inside the margin.
+fn breaks(t: &Table, ray: &mut Ray, z: u32) -> bool {
+    let f = ray.f;
+    let slack = TORQUE_MARGIN * (1.0 + t.radius) * (f[0].abs() + f[1].abs() + f[2].abs());
+    let mut unsure = false;
+    for c in 0..PER {
+        let w = &t.corners[z as usize * PER + c].wf;
+        let v = f[0] * w[0] + f[1] * w[1] + f[2] * w[2];
+        if v < -slack {
+            return true;
+        }
+        unsure |= v <= slack;
+    }
+    if !unsure {
+        return false;
+    }
+    for c in 0..PER {
+        let g = z as usize * PER + c;
+        let e = ray.exact(t);
+        if crate::kernel::dot3(e, &t.corners[g].exact).sign() == Sign::Negative {
+            return true;
+        }
+    }
+    false
+}
+
 /// The candidate triples `(a, b, c)`, `c > b`, for the non-closing pair `(a, b)`, in
 /// ascending `c`, with their verdicts (minimal admitted, or redundant when
 /// `include_redundant`).
@@ -760,23 +1048,33 @@ fn triples_of_pair(
         return;
     }
     let mut cands: Vec<u32> = Vec::new();
-    if opts.fast_routines {
-        let sep = match closes(t, &[a, b]) {
-            Ok(()) => unreachable!("the pair table says it does not close"),
-            Err(s) => s,
-        };
-        let gap = max_gap(&[t.arcs[au], t.arcs[bu]]);
-        match sep.and_then(|s| separator_f64(&Sel::of(t, &[a, b]), s)) {
-            Some(s) => {
-                t.select(s, gap, sc);
-                cands.extend(sc.out.iter().copied().filter(|&c| c > b));
-            }
-            None => cands.extend(b + 1..t.len() as u32),
-        }
-        cands.sort_unstable();
+    let (mut rays, complete) = pair_rays(t, a, b);
+    let gap = max_gap(&[t.arcs[au], t.arcs[bu]]);
+    // Select with the ray that keeps fewest features (estimated by binary searches when
+    // there are few classes; else the ray with the largest torque part, which sorts the
+    // classes best); every survivor must then break every other ray too.
+    let best = if t.classes.len() <= 64 {
+        (0..rays.len()).min_by_key(|&k| (t.selection_bound(rays[k].f, gap), k))
     } else {
-        cands.extend(b + 1..t.len() as u32);
+        (0..rays.len()).max_by(|&i, &j| {
+            let r = |k: usize| rays[k].f[2].abs();
+            r(i).total_cmp(&r(j)).then(j.cmp(&i))
+        })
+    };
+    match best {
+        Some(k) => {
+            let f = rays[k].f;
+            let e = rays[k].exact(t).clone();
+            t.select(f, &e, gap, sc);
+            for &c in sc.out.iter() {
+                if c > b && (0..rays.len()).all(|r| r == k || breaks(t, &mut rays[r], c)) {
+                    cands.push(c);
+                }
+            }
+        }
+        None => cands.extend(b + 1..t.len() as u32),
     }
+    cands.sort_unstable();
     let mut redundant_cs: Vec<u32> = Vec::new();
     if opts.include_redundant {
         // Every c closing with a or b (the selection may have cut them: they need not
@@ -802,7 +1100,8 @@ fn triples_of_pair(
         if pairs.get(au, cu) || pairs.get(bu, cu) {
             continue;
         }
-        if closes(t, &[a, b, c]).is_ok() {
+        let admitted = if complete { closes_after_rays(t, a, b, c) } else { closes(t, &[a, b, c]).is_ok() };
+        if admitted {
             out.push(Hit { f: [a, b, c], len: 3, redundant: false });
         }
     }
@@ -811,9 +1110,38 @@ fn triples_of_pair(
     }
 }
 
+/// The brute-force baseline: every multiset of three fingers starting with `a` (an edge
+/// may carry two), each decided by the exact test, redundancy from the pair table.
+fn triples_loop(t: &Table, pairs: &PairSet, a: u32, opts: &ForceOptions) -> Vec<Hit> {
+    let mut out = Vec::new();
+    let n = t.len() as u32;
+    let edge = |x: u32| matches!(t.features[x as usize], Feature::Edge(_));
+    let closing = |x: u32, y: u32| x != y && pairs.get(x as usize, y as usize);
+    for b in a..n {
+        if b == a && !edge(a) {
+            continue;
+        }
+        for c in b..n {
+            if c == b && (b == a || !edge(b)) {
+                continue;
+            }
+            if closes(t, &[a, b, c]).is_ok() {
+                let redundant = closing(a, b) || closing(a, c) || closing(b, c);
+                if opts.include_redundant || !redundant {
+                    out.push(Hit { f: [a, b, c], len: 3, redundant });
+                }
+            }
+        }
+    }
+    out
+}
+
 /// All hits whose first feature is `a`, in order: (a, a, c) doubled-edge multisets
 /// (redundant), then (a, b, c) by b and c. Only triples.
 fn triples_from(t: &Table, pairs: &PairSet, a: u32, opts: &ForceOptions, sc: &mut Scratch) -> Vec<Hit> {
+    if !opts.fast_routines {
+        return triples_loop(t, pairs, a, opts);
+    }
     let mut out = Vec::new();
     let au = a as usize;
     let a_edge = matches!(t.features[au], Feature::Edge(_));
@@ -853,7 +1181,17 @@ fn run_friction(
         let hi = (lo + chunk).min(n);
         let found: Vec<Vec<u32>> = (lo..hi)
             .into_par_iter()
-            .map(|a| (a + 1..n).filter(|&b| closes(&t, &[a as u32, b as u32]).is_ok()).map(|b| b as u32).collect())
+            .map(|a| {
+                // The baseline also decides the doubled edge (never closes: K_e + K_e = K_e).
+                let from = if opts.fast_routines { a + 1 } else { a };
+                (from..n)
+                    .filter(|&b| closes(&t, &[a as u32, b as u32]).is_ok())
+                    .map(|b| {
+                        assert!(b != a, "two fingers on one edge closed alone: the corner lemma is violated");
+                        b as u32
+                    })
+                    .collect()
+            })
             .collect();
         let mut batch = Vec::new();
         for (a, bs) in (lo..hi).zip(found) {
@@ -1036,14 +1374,16 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let mut rng = rand::rngs::StdRng::seed_from_u64(7);
         let mut parts = vec![l_part()];
-        for _ in 0..30 {
-            let n = rng.gen_range(5..12);
+        for k in 0..36 {
+            // Small parts, and larger ones with deep notches (vertex cones wider than a
+            // half-turn, arcs that wrap past the angle origin).
+            let n = if k % 3 != 0 { rng.gen_range(5..12) } else { rng.gen_range(16..28) };
             let mut ang: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
             ang.sort_by(|a, b| a.total_cmp(b));
             let v: Vec<[f64; 2]> = ang
                 .iter()
                 .map(|a| {
-                    let r = rng.gen_range(0.3..1.0);
+                    let r = rng.gen_range(if k % 3 != 0 { 0.3 } else { 0.1 }..1.0);
                     [(r * a.cos() * 64.0).round() / 64.0, (r * a.sin() * 64.0).round() / 64.0]
                 })
                 .collect();
@@ -1051,6 +1391,15 @@ mod tests {
                 parts.push(p);
             }
         }
+        // Tiny and far-away copies: cancellation in the separators' doubles.
+        let tiny: Vec<[f64; 2]> = parts[1].vertices().iter().map(|p| [p[0] * 1.7e-8, p[1] * 1.3e-8]).collect();
+        parts.push(Polygon::new(tiny).unwrap());
+        parts.push(
+            Polygon::new(vec![[1.7e-08, 2.8e-08], [-5.2e-08, 1.3e-08], [-3.2e-08, -1.9e-08], [6.8e-08, -3.5e-08]])
+                .unwrap(),
+        );
+        let far: Vec<[f64; 2]> = l_part().vertices().iter().map(|p| [p[0] + 1e9 + 0.5, p[1] - 1e9]).collect();
+        parts.push(Polygon::new(far).unwrap());
         // A comb: many parallel edges (classes with many members).
         let mut comb = vec![[0., 0.], [9., 0.], [9., 3.]];
         for k in 0..4 {
@@ -1060,8 +1409,11 @@ mod tests {
         comb.push([0., 3.]);
         parts.push(Polygon::new(comb).unwrap());
         for p in &parts {
-            for mu in [0.1, 0.5, 1.0, 2.5] {
+            for mu in [0.1, 0.25, 0.5, 1.0, 2.5] {
                 for red in [false, true] {
+                    if red && p.len() > 12 && mu != 0.25 {
+                        continue; // keep the test fast: the large parts once with redundant
+                    }
                     assert_eq!(all(p, mu, true, red), all(p, mu, false, red), "mu {mu} red {red} {:?}", p.vertices());
                 }
             }
