@@ -60,18 +60,24 @@ class Polygon:
     def form_closure_witness(
         self, features: Sequence[tuple[str, int]]
     ) -> tuple[bool, list[FingerTuple] | None]: ...
+    # Every enumeration call is form closure, or force closure when mu = (num, den) is
+    # given (then max_fingers is 2 or 3).
     def enumerate_form(
         self, include_redundant: bool = False, max_fingers: int = 4, witnesses: bool = True,
-        fast_routines: bool = True,
+        fast_routines: bool = True, mu: tuple[int, int] | None = None,
     ) -> dict[str, npt.NDArray[Any]]: ...
-    def iter_form(self, include_redundant: bool, max_fingers: int, batch_size: int) -> FormBatches: ...
+    def iter_form(
+        self, include_redundant: bool, max_fingers: int, batch_size: int,
+        mu: tuple[int, int] | None = None,
+    ) -> FormBatches: ...
     def count_form(
         self, include_redundant: bool = False, max_fingers: int = 4, fast_routines: bool = True,
-        progress: Callable[[int, int], Any] | None = None,
+        progress: Callable[[int, int], Any] | None = None, mu: tuple[int, int] | None = None,
     ) -> dict[str, int]: ...
     def write_form(
         self, path: str | None, format: str = "jsonl", include_redundant: bool = False,
         max_fingers: int = 4, progress: Callable[[int, int], Any] | None = None,
+        mu: tuple[int, int] | None = None, append: bool = False,
     ) -> int: ...
 
 class FormBatches:
