@@ -21,6 +21,7 @@ self-test file reuses them.
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 from collections import Counter
@@ -153,6 +154,32 @@ def test_most_witnesses_are_exact_doubles(mu):
         rows += len(got)
         rounded += r
     assert rows > 500 and rounded <= rows // 10, (rows, rounded)
+
+
+@pytest.mark.parametrize("mu", MUS, ids=_ids)
+def test_every_witness_in_the_records_is_exact(mu, tmp_path):
+    """The rows the array marks ``t_rounded`` carry their exact placement in the JSONL
+    records (``t_exact``): every record of every part, rounded or not, passes the exact
+    check as written."""
+    checked = rounded = 0
+    for name in NAMES:
+        part = Polygon(PARTS[name])
+        out = tmp_path / f"{name}.jsonl"
+        part.write_grasps(out, kind="force", mu=mu, include_redundant=name in REDUNDANT_NAMES)
+        for line in out.read_text().splitlines():
+            rec = json.loads(line)
+            assert rec["kind"] == "force" and rec["mu"] == float(mu)
+            fingers = []
+            for w in rec["witness"]:
+                if "t" in w:
+                    rounded += "t_exact" in w
+                    fingers.append(f"{w['feature']}:{w.get('t_exact', repr(w['t']))}")
+                else:
+                    fingers.append(w["feature"])
+            assert part.check(fingers, mu=mu).force_closure, (name, rec)
+            checked += 1
+    assert checked > 500, checked
+    assert rounded > 0, "no exact-fraction witness was exercised"
 
 
 def test_the_comparison_covers_the_combination_types():
