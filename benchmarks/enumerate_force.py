@@ -31,7 +31,7 @@ from pathlib import Path
 from immobilize import Polygon
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from enumerate_form import write_only  # noqa: E402
+from enumerate_form import timing_row, timing_text, write_only  # noqa: E402
 from parts import comb, star  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -87,26 +87,12 @@ def main() -> None:
                     loop_rate[key] = t_loop / cand
                 elif key in loop_rate:
                     t_loop, estimated = loop_rate[key] * cand, True
-                results = sum(counts.values())
-                row = {"family": family, "mu": mu, "n_edges": part.n,
-                       "concave": int(len(part.concave_vertices)), "candidates": cand,
-                       "results": results, "records": written, "counts": counts,
-                       "count_seconds": round(t_count, 4),
-                       "enumerate_seconds": None if t_write is None else round(t_write, 4),
-                       "ns_per_candidate": round(1e9 * t_count / cand, 2),
-                       "us_per_record": None if t_write is None else round(1e6 * t_write / max(written, 1), 3),
-                       "write_only_us_per_record": None if t_plain is None else round(1e6 * t_plain / max(written, 1), 3),
-                       "loop_count_seconds": None if t_loop is None else round(t_loop, 4),
-                       "loop_estimated": estimated,
-                       "count_speedup_over_loop": None if t_loop is None else round(t_loop / t_count, 1)}
+                row = timing_row({"family": family, "mu": mu, "n_edges": part.n,
+                                  "concave": int(len(part.concave_vertices))},
+                                 cand, counts, t_count, written, t_write, t_plain, t_loop, estimated)
                 rows.append(row)
-                enum = ("" if t_write is None else
-                        f" enumerate {t_write:8.3f}s ({row['us_per_record']:.2f} us/rec, "
-                        f"write only {row['write_only_us_per_record']:.2f})")
-                print(f"{family:4s} mu={mu:<4} n={part.n:4d} m={row['concave']:4d} candidates={cand:>14,d} "
-                      f"results={results:>11,d} count {t_count:8.3f}s{enum}"
-                      + ("" if t_loop is None else
-                         f" loop {'~' if estimated else ''}{t_loop:.1f}s -> {t_loop / t_count:.1f}x"), flush=True)
+                print(f"{family:4s} mu={mu:<4} n={part.n:4d} m={row['concave']:4d} " + timing_text(row),
+                      flush=True)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"command": "python benchmarks/enumerate_force.py" + (" --quick" if args.quick else ""),

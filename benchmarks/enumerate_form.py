@@ -67,6 +67,33 @@ def write_only(records: int, path: Path, line: str = FORM_LINE) -> float:
     return time.perf_counter() - t0
 
 
+def timing_row(head: dict, cand: int, counts: dict, t_count: float, written, t_write, t_plain,
+               t_loop, estimated: bool) -> dict:
+    """One recorded row: `head` and the measured times, per candidate and per record."""
+    results = sum(counts.values())
+    return {**head, "candidates": cand, "results": results, "records": written, "counts": counts,
+            "count_seconds": round(t_count, 4),
+            "enumerate_seconds": None if t_write is None else round(t_write, 4),
+            "ns_per_candidate": round(1e9 * t_count / cand, 2),
+            "us_per_record": None if t_write is None else round(1e6 * t_write / max(written, 1), 3),
+            "write_only_us_per_record": None if t_plain is None else round(1e6 * t_plain / max(written, 1), 3),
+            "loop_count_seconds": None if t_loop is None else round(t_loop, 4),
+            "loop_estimated": estimated,
+            "count_speedup_over_loop": None if t_loop is None else round(t_loop / t_count, 1)}
+
+
+def timing_text(row: dict) -> str:
+    """The printed summary of a row."""
+    enum = ("" if row["enumerate_seconds"] is None else
+            f" enumerate {row['enumerate_seconds']:8.3f}s ({row['us_per_record']:.2f} us/rec, "
+            f"write only {row['write_only_us_per_record']:.2f})")
+    loop = row["loop_count_seconds"]
+    return (f"candidates={row['candidates']:>14,d} results={row['results']:>13,d} "
+            f"count {row['count_seconds']:8.3f}s{enum}"
+            + ("" if loop is None else
+               f" loop {'~' if row['loop_estimated'] else ''}{loop:.1f}s -> {row['count_speedup_over_loop']:.1f}x"))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes only")
@@ -106,26 +133,11 @@ def main() -> None:
                 loop_rate[family] = t_loop / cand
             elif family in loop_rate:
                 t_loop, estimated = loop_rate[family] * cand, True
-            results = sum(counts.values())
-            row = {"family": family, "n_edges": part.n, "concave": int(len(part.concave_vertices)),
-                   "rectilinear": bool(part.is_rectilinear), "candidates": cand,
-                   "results": results, "records": written, "counts": counts,
-                   "count_seconds": round(t_count, 4),
-                   "enumerate_seconds": None if t_write is None else round(t_write, 4),
-                   "ns_per_candidate": round(1e9 * t_count / cand, 2),
-                   "us_per_record": None if t_write is None else round(1e6 * t_write / max(written, 1), 3),
-                   "write_only_us_per_record": None if t_plain is None else round(1e6 * t_plain / max(written, 1), 3),
-                   "loop_count_seconds": None if t_loop is None else round(t_loop, 4),
-                   "loop_estimated": estimated,
-                   "count_speedup_over_loop": None if t_loop is None else round(t_loop / t_count, 1)}
+            row = timing_row({"family": family, "n_edges": part.n, "concave": int(len(part.concave_vertices)),
+                              "rectilinear": bool(part.is_rectilinear)},
+                             cand, counts, t_count, written, t_write, t_plain, t_loop, estimated)
             rows.append(row)
-            enum = ("" if t_write is None else
-                    f" enumerate {t_write:8.3f}s ({row['us_per_record']:.2f} us/rec, "
-                    f"write only {row['write_only_us_per_record']:.2f})")
-            print(f"{family:5s} n={part.n:4d} m={row['concave']:4d} candidates={cand:>14,d} "
-                  f"results={results:>13,d} count {t_count:8.3f}s{enum}"
-                  + ("" if t_loop is None else
-                     f" loop {'~' if estimated else ''}{t_loop:.1f}s -> {t_loop / t_count:.1f}x"), flush=True)
+            print(f"{family:5s} n={part.n:4d} m={row['concave']:4d} " + timing_text(row), flush=True)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"command": "python benchmarks/enumerate_form.py" + (" --quick" if args.quick else ""),
