@@ -21,6 +21,7 @@ __all__ = [
     "InvalidPartError",
     "InvalidGraspError",
     "PartFileError",
+    "GraspFileError",
     "core_errors",
 ]
 
@@ -130,6 +131,20 @@ class PartFileError(ImmobilizeError):
             if self.col is not None:
                 where += f":{self.col}"
         return f"{where}: {self.message}"
+
+
+class GraspFileError(PartFileError):
+    """A grasp-record file (``immobilize plot --grasps``) cannot be read.
+
+    Same one-line form and attributes as :class:`PartFileError`: ``file:line: message``,
+    ``line`` being the record's line.
+
+    Examples
+    --------
+    >>> from immobilize.errors import GraspFileError
+    >>> str(GraspFileError("grasps.jsonl", '"witness": expected a non-empty list', 4))
+    'grasps.jsonl:4: "witness": expected a non-empty list'
+    """
 
 
 def _one_line(exc: BaseException) -> str:
