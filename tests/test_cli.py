@@ -1,4 +1,4 @@
-"""Happy paths of the command line: info, check, plot, --version."""
+"""Happy paths of the command line: info, check, plot, report, --version."""
 
 from __future__ import annotations
 
@@ -120,3 +120,40 @@ def test_plot_without_fingers(tmp_path):
     out = tmp_path / "part.svg"
     run_cli("plot", BRACKET, "-o", str(out))
     ET.parse(out)
+
+
+def test_plot_writes_png(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "bracket.png"
+    run_cli("plot", BRACKET, *finger_args(DEMO_GRASP), "--mu", "0.3", "-o", str(out))
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("suffix", [".svg", ".png"])
+def test_plot_grasps_from_enumerate(tmp_path, suffix):
+    if suffix == ".png":
+        pytest.importorskip("matplotlib")
+    grasps = tmp_path / "grasps.jsonl"
+    # What `immobilize enumerate --kind force --mu 0.3 -o grasps.jsonl` writes.
+    Polygon.from_file(BRACKET).write_grasps(grasps, kind="force", mu=0.3)
+    out = tmp_path / f"grasps{suffix}"
+    proc = run_cli("plot", BRACKET, "--grasps", str(grasps), "--top", "4", "--columns", "2",
+                   "-o", str(out))
+    assert str(out) in proc.stdout
+    if suffix == ".svg":
+        root = ET.parse(out).getroot()
+        panels = [g for g in root.iter() if g.tag.endswith("}g") and g.get("class") == "panel"]
+        assert len(panels) == 4 and float(root.get("width")) == 2 * 360
+        cones = [e for e in root.iter() if e.get("class") == "cone-edge"]
+        assert cones  # force records draw their friction cones
+    else:
+        assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_report_writes_html(tmp_path):
+    out = tmp_path / "report.html"
+    proc = run_cli("report", BRACKET, "--mu", "0.3", "-o", str(out))
+    assert proc.stdout.strip() == (f"wrote {out} (123 of 123 form, 44 of 44 force grasps "
+                                   "in the table)")
+    page = out.read_text()
+    assert page.startswith("<!DOCTYPE html>") and 'id="grasp-data"' in page

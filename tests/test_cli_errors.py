@@ -156,8 +156,46 @@ def test_contours_with_holes_refused(tmp_path):
 
 
 def test_plot_unsupported_format(l_part, tmp_path):
-    out = str(tmp_path / "grasp.png")
-    assert_one_line_error(run_cli("plot", l_part, "-o", out), re.escape(out), "svg")
+    out = str(tmp_path / "grasp.pdf")
+    assert_one_line_error(run_cli("plot", l_part, "-o", out), re.escape(out), "svg", "png")
+
+
+def test_plot_grasps_and_fingers_together(l_part, tmp_path):
+    grasps = write_part(tmp_path, "", "grasps.jsonl")
+    assert_one_line_error(run_cli("plot", l_part, "--grasps", grasps, "--finger", "v3",
+                                  "-o", str(tmp_path / "g.svg")), "plot: ", "--grasps")
+
+
+@pytest.mark.parametrize("lines, patterns", [
+    (['{"kind": "form", "witness": [{"feature": "e0", "t": 0.5}]}', "{oops"],
+     [r":2:2: malformed JSON"]),
+    (['{"kind": "form", "witness": [{"feature": "e0", "t": 0.5}, {"feature": "e9", "t": 0.5}]}'],
+     [r":1: ", edge(9)]),
+    (['{"kind": "form", "witness": [{"feature": "v0"}]}'], [r":1: ", vertex(0), "convex"]),
+    (['{"witness": [{"feature": "e0", "t": 0.5}], "region": [{"feature": "e7", "t_min": 0.1,'
+      ' "t_max": 0.2}]}'], [r":1: ", edge(7)]),
+])
+def test_plot_bad_grasp_records(l_part, tmp_path, lines, patterns):
+    grasps = write_part(tmp_path, "\n".join(lines) + "\n", "grasps.jsonl")
+    out = str(tmp_path / "g.svg")
+    assert_one_line_error(run_cli("plot", l_part, "--grasps", grasps, "-o", out),
+                          re.escape(grasps), *patterns)
+
+
+def test_plot_missing_grasp_file(l_part, tmp_path):
+    missing = str(tmp_path / "missing.jsonl")
+    assert_one_line_error(run_cli("plot", l_part, "--grasps", missing,
+                                  "-o", str(tmp_path / "g.svg")), re.escape(missing))
+
+
+def test_report_unwritable_output(l_part, tmp_path):
+    out = str(tmp_path / "no-such-dir" / "report.html")
+    assert_one_line_error(run_cli("report", l_part, "-o", out), re.escape(out), "cannot write")
+
+
+def test_report_bad_mu(l_part, tmp_path):
+    assert_one_line_error(run_cli("report", l_part, "--mu", "-1", "-o",
+                                  str(tmp_path / "r.html")), "mu", "non-negative")
 
 
 def test_unknown_option(l_part):

@@ -429,7 +429,8 @@ def test_error_kinds():
 
 @pytest.mark.parametrize("module", ["immobilize.closure", "immobilize.errors",
                                     "immobilize.parts", "immobilize.io.json_part",
-                                    "immobilize.plot", "immobilize"])
+                                    "immobilize.plot", "immobilize.records",
+                                    "immobilize.report", "immobilize"])
 def test_docstring_examples(module, monkeypatch):
     # The Examples sections are documentation users copy: keep them true.
     monkeypatch.chdir(Path(__file__).resolve().parents[1])

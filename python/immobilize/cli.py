@@ -2,7 +2,8 @@
 
 Commands mirror the Python API: ``info`` (``Polygon.info``), ``check``
 (``Polygon.check``), ``enumerate`` (``Polygon.enumerate`` / ``count`` /
-``write_grasps``) and ``plot`` (``immobilize.plot.render_svg``).
+``write_grasps``), ``plot`` (``immobilize.plot.write_picture``) and ``report``
+(``immobilize.report.write_report``).
 
 Error policy (FORMATS.md): every bad input, including a usage mistake, exits with status
 2 after printing exactly one line on standard error, ``immobilize: error: <where>:
@@ -149,25 +150,77 @@ def check(part: str, fingers: tuple[str, ...], mu: str | None, as_json: bool) ->
 @_reader_options
 @_FINGERS
 @_MU
-@click.option("--output", "-o", "output", required=True, metavar="OUT.svg",
-              help="Picture to write (SVG).")
-def plot(part: str, fingers: tuple[str, ...], mu: str | None, output: str) -> None:
-    """Draw a part with its fingers, their lines of force and friction cones."""
-    from immobilize.plot import render_svg
+@click.option("--grasps", "grasps_file", default=None, metavar="FILE",
+              help="Draw grasp records from FILE (JSONL, as 'immobilize enumerate' writes), "
+                   "one panel each, instead of --finger.")
+@click.option("--top", type=click.IntRange(min=1), default=6, show_default=True, metavar="K",
+              help="With --grasps: draw the first K records of the file.")
+@click.option("--columns", type=click.IntRange(min=1), default=None, metavar="N",
+              help="With --grasps: panels per row (default up to 3).")
+@click.option("--output", "-o", "output", required=True, metavar="OUT.svg|png",
+              help="Picture to write: .svg (no dependency) or .png (matplotlib).")
+def plot(part: str, fingers: tuple[str, ...], mu: str | None, grasps_file: str | None,
+         top: int, columns: int | None, output: str) -> None:
+    """Draw a part with its fingers, their lines of force and friction cones.
+
+    With --grasps, draw the first --top records of a grasp-record file as small
+    multiples: each panel shows one witness placement, its verdict and, when the record
+    has one, its independent intervals. --mu applies to records without their own mu
+    (force records always use theirs).
+    """
+    from immobilize.plot import PICTURE_SUFFIXES, write_picture
 
     suffix = Path(output).suffix.lower()
-    if suffix != ".svg":
+    if suffix not in PICTURE_SUFFIXES:
         raise _OutputError(f"{output}: cannot write {suffix or 'suffix-less'} pictures; "
-                           "only .svg is supported for now")
+                           "use .svg or .png")
+    if grasps_file is not None and fingers:
+        raise click.UsageError("give either --finger or --grasps FILE, not both")
     parsed = [parse_finger(f) for f in fingers]
     mu_value = as_mu(mu)
     polygon = _read_part(part)
-    svg = render_svg(polygon, parsed, mu=mu_value, title=part)
+    records = None
+    if grasps_file is not None:
+        from immobilize.records import read_grasp_records
+
+        records = read_grasp_records(grasps_file, limit=top)
     try:
-        Path(output).write_text(svg, encoding="utf-8")
+        write_picture(output, polygon, parsed, grasps=records, mu=mu_value, title=part,
+                      columns=columns)
     except OSError as exc:
         raise _OutputError(f"{output}: cannot write file: {exc.strerror or exc}") from None
     click.echo(f"wrote {output}")
+
+
+@cli.command()
+@_PART
+@_reader_options
+@_MU
+@click.option("--output", "-o", "output", required=True, metavar="REPORT.html",
+              help="The HTML file to write (one self-contained file).")
+@click.option("--max-rows", type=click.IntRange(min=0), default=None, metavar="N",
+              help="At most N table rows per kind (default 20,000; the first ones).")
+@click.option("--best", type=click.IntRange(min=0), default=None, metavar="K",
+              help="Best grasps drawn per kind (default 6).")
+def report(part: str, mu: str | None, output: str, max_rows: int | None,
+           best: int | None) -> None:
+    """Write an HTML report: counts, the best grasps drawn, a table of all grasps.
+
+    Form closure always; force closure too with --mu. See docs/cli.md.
+    """
+    from immobilize.report import BEST, MAX_ROWS, write_report
+
+    mu_value = as_mu(mu)
+    polygon = _read_part(part)
+    try:
+        summary = write_report(polygon, output, mu=mu_value, title=part,
+                               max_rows=MAX_ROWS if max_rows is None else max_rows,
+                               best=BEST if best is None else best)
+    except OSError as exc:
+        raise _OutputError(f"{output}: cannot write file: {exc.strerror or exc}") from None
+    shown = ", ".join(f"{summary['rows'][k]:,} of {summary['total'][k]:,} {k}"
+                      for k in summary["total"])
+    click.echo(f"wrote {output} ({shown} grasps in the table)")
 
 
 @cli.command()
