@@ -9,7 +9,7 @@ DEMO_PART    := examples/bracket.json
 DEMO_GRASP   := --finger v2 --finger e5:0.5 --finger e8:0.5 --mu 0.3
 DEMO_PICTURE := build/demo/bracket.svg
 
-.PHONY: venv build demo test bench clean distclean
+.PHONY: venv build chromium demo test bench clean distclean
 
 venv: $(STAMP)
 
@@ -31,7 +31,16 @@ demo: build
 	$(VENV)/bin/immobilize plot $(DEMO_PART) $(DEMO_GRASP) -o $(DEMO_PICTURE)
 	@echo "picture of the grasp: $(CURDIR)/$(DEMO_PICTURE)"
 
-test: build
+# The browser test (tests/test_report_browser.py) opens report.html in Debian's chromium.
+# Installed once (about 30 s); a machine that has it skips this. Needs root and apt, as
+# here and in CI.
+chromium:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  echo "installing Debian's chromium for the browser test"; \
+	  apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends chromium; }
+
+test: build chromium
 	cargo test --release --workspace
 	$(PY) -m pytest -q
 
