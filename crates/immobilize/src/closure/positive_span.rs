@@ -109,6 +109,26 @@ impl SpanPredicates for WrenchSet {
     }
 }
 
+/// Which sides of the plane through `g_i` and `g_j` the other generators lie on:
+/// `(some det(g_i, g_j, g_k) > 0, some < 0)`, stopping once both are seen.
+pub fn sides<P: SpanPredicates + ?Sized>(ws: &P, i: usize, j: usize) -> (bool, bool) {
+    let (mut pos, mut neg) = (false, false);
+    for k in 0..ws.len() {
+        if k == i || k == j {
+            continue;
+        }
+        match ws.orient(i, j, k) {
+            Sign::Positive => pos = true,
+            Sign::Negative => neg = true,
+            Sign::Zero => {}
+        }
+        if pos && neg {
+            break;
+        }
+    }
+    (pos, neg)
+}
+
 /// `Ok(())` when the generators positively span R^3; else a separating pair
 /// (`c = s (g_i x g_j)` has `c . g >= 0` for every g), or `Err(None)` when every pair
 /// is parallel (rank at most 1).
@@ -121,20 +141,7 @@ pub fn separating_pair<P: SpanPredicates + ?Sized>(ws: &P) -> Result<(), Option<
                 continue;
             }
             independent_pair = true;
-            let (mut pos, mut neg) = (false, false);
-            for k in 0..m {
-                if k == i || k == j {
-                    continue;
-                }
-                match ws.orient(i, j, k) {
-                    Sign::Positive => pos = true,
-                    Sign::Negative => neg = true,
-                    Sign::Zero => {}
-                }
-                if pos && neg {
-                    break;
-                }
-            }
+            let (pos, neg) = sides(ws, i, j);
             if !neg {
                 return Err(Some(Separator::Pair { i, j, sign: Sign::Positive }));
             }

@@ -55,7 +55,7 @@ use rayon::prelude::*;
 use super::form_polygon::{
     combination_type, count_form_polygon_progress, enumerate_form_polygon, FormGrasp, FormOptions,
 };
-use crate::closure::positive_span::{separating_pair, Separator, SpanPredicates};
+use crate::closure::positive_span::{separating_pair, sides, Separator, SpanPredicates};
 use crate::kernel::{cross3, cross_nonzero_static, det2, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};
 use crate::part::{Feature, Finger, Polygon};
 use crate::wrench::{GeneratorSource, PointOfApplication, WrenchSet};
@@ -104,6 +104,8 @@ struct Corner {
 struct Ray {
     /// `s` in doubles, largest component 1.
     f: [f64; 3],
+    /// `s` with rigorous error bounds (the filter before the exact sign).
+    approx: [Approx; 3],
     gi: usize,
     gj: usize,
     neg: bool,
@@ -137,10 +139,158 @@ struct Class {
     arc: Arc,
     /// Unit cone directions shared by the members (2 for edges, 4 for vertices).
     dirs: Vec<[f64; 2]>,
-    /// Per direction: `(min over the member's points of p x u, feature)`, ascending.
-    by_min: Vec<Vec<(f64, u32)>>,
-    /// Per direction: `(max over the member's points of p x u, feature)`, ascending.
-    by_max: Vec<Vec<(f64, u32)>>,
+    groups: Vec<Group>,
+}
+
+/// Members of a class that are translates of one another along one line (equal edge
+/// vectors, collinear start points; or collinear vertices), in order along the line.
+/// The torque coordinate `p x u` of their corners along a cone direction `u` is affine
+/// in the position, so the members whose corners fall below (or above) a threshold are a
+/// prefix or a suffix of the order: a binary search.
+struct Group {
+    members: Vec<u32>,
+    /// Per direction, in member order: min and max over the member's points of `p x u`.
+    kmin: Vec<Vec<f64>>,
+    kmax: Vec<Vec<f64>>,
+    /// Per direction: the keys increase (`Some(true)`) or decrease along the order, or
+    /// `None` when they barely change (then the group is never cut along it).
+    mono: Vec<Option<bool>>,
+    /// When the part has few groups: bit masks (one bit per feature, `words` words
+    /// each) of the first `j` members, `j = 0..=len`, so that a run of members becomes
+    /// a mask in a few word operations.
+    prefix: Vec<u64>,
+}
+
+/// Exactly: is `b1 - a1 == b2 - a2`?
+fn same_vector(a1: [f64; 2], b1: [f64; 2], a2: [f64; 2], b2: [f64; 2]) -> bool {
+    fn eval<R: Ring>(a1: [f64; 2], b1: [f64; 2], a2: [f64; 2], b2: [f64; 2], c: usize) -> R {
+        R::from_f64(b1[c]).sub(&R::from_f64(a1[c])).sub(&R::from_f64(b2[c])).add(&R::from_f64(a2[c]))
+    }
+    (0..2).all(|c| match eval::<Approx>(a1, b1, a2, b2, c).sign() {
+        Some(s) => s.is_zero(),
+        None => eval::<Dyadic>(a1, b1, a2, b2, c).sign().is_zero(),
+    })
+}
+
+impl Group {
+    /// Splits the members of a class (feature ids; their points are corners 0 and 2 for
+    /// an edge, corner 0 for a vertex) into translate groups.
+    fn build(members: &[usize], is_edge: bool, corners: &[Corner], dirs: &[[f64; 2]]) -> Vec<Group> {
+        let pts = |k: usize| -> ([f64; 2], [f64; 2]) {
+            let a = corners[k * PER].point;
+            (a, if is_edge { corners[k * PER + 2].point } else { a })
+        };
+        // (first member, second member if any, members). First the edges on one line
+        // (their order along it is the order of their torque keys), then, among the
+        // rest, translates along a common line (equal edge vectors, collinear starts) and
+        // collinear vertices.
+        let mut raw: Vec<(usize, Option<usize>, Vec<usize>)> = Vec::new();
+        let mut rest: Vec<usize> = Vec::new();
+        if is_edge {
+            let mut lines: Vec<Vec<usize>> = Vec::new();
+            for &k in members {
+                let (a, _) = pts(k);
+                match lines.iter_mut().rev().take(8).find(|l| {
+                    let (a0, b0) = pts(l[0]);
+                    crate::kernel::orient2d(a0, b0, a).is_zero()
+                }) {
+                    Some(l) => l.push(k),
+                    None => lines.push(vec![k]),
+                }
+            }
+            for l in lines {
+                if l.len() == 1 {
+                    rest.push(l[0]);
+                } else {
+                    raw.push((l[0], Some(l[1]), l));
+                }
+            }
+        } else {
+            rest.extend_from_slice(members);
+        }
+        let lines_end = raw.len();
+        for &k in &rest {
+            let (a, b) = pts(k);
+            let found = raw[lines_end..].iter_mut().rev().take(8).find(|(f, second, _)| {
+                let (a0, b0) = pts(*f);
+                (!is_edge || same_vector(a0, b0, a, b))
+                    && match second {
+                        None => true,
+                        Some(s1) => crate::kernel::orient2d(a0, pts(*s1).0, a).is_zero(),
+                    }
+            });
+            match found {
+                Some((_, second, ms)) => {
+                    if second.is_none() {
+                        *second = Some(k);
+                    }
+                    ms.push(k);
+                }
+                None => raw.push((k, None, vec![k])),
+            }
+        }
+        raw.into_iter()
+            .map(|(first, second, mut ms)| {
+                let a0 = pts(first).0;
+                let w = match second {
+                    Some(s1) => {
+                        let a1 = pts(s1).0;
+                        [a1[0] - a0[0], a1[1] - a0[1]]
+                    }
+                    None => [1.0, 0.0],
+                };
+                let pos = |k: usize| {
+                    let a = pts(k).0;
+                    (a[0] - a0[0]) * w[0] + (a[1] - a0[1]) * w[1]
+                };
+                ms.sort_by(|&x, &y| pos(x).total_cmp(&pos(y)).then(x.cmp(&y)));
+                let wn = w[0].hypot(w[1]);
+                let mut kmin = Vec::with_capacity(dirs.len());
+                let mut kmax = Vec::with_capacity(dirs.len());
+                let mut mono = Vec::with_capacity(dirs.len());
+                for u in dirs {
+                    let key = |p: [f64; 2]| p[0] * u[1] - p[1] * u[0];
+                    kmin.push(ms.iter().map(|&k| key(pts(k).0).min(key(pts(k).1))).collect());
+                    kmax.push(ms.iter().map(|&k| key(pts(k).0).max(key(pts(k).1))).collect());
+                    let slope = w[0] * u[1] - w[1] * u[0];
+                    mono.push(if ms.len() == 1 || slope.abs() > 1e-6 * wn {
+                        Some(slope > 0.0 || ms.len() == 1)
+                    } else {
+                        None
+                    });
+                }
+                Group { members: ms.into_iter().map(|k| k as u32).collect(), kmin, kmax, mono, prefix: Vec::new() }
+            })
+            .collect()
+    }
+
+    /// The members that might break the ray `s` along direction `d`, as a prefix length
+    /// and a suffix length of the order (`None`: all of them).
+    fn cut(&self, d: usize, s: [f64; 3], base: f64, slack: f64) -> Option<(usize, usize)> {
+        let m = self.members.len();
+        let inc = self.mono[d]?;
+        if s[2] == 0.0 {
+            return if base <= slack { None } else { Some((0, 0)) };
+        }
+        let thr = (slack - base) / s[2];
+        Some(if s[2] > 0.0 {
+            // Members with a corner key below thr.
+            let k = &self.kmin[d];
+            if inc {
+                (k.partition_point(|&x| x < thr), 0)
+            } else {
+                (0, m - k.partition_point(|&x| x >= thr))
+            }
+        } else {
+            // Members with a corner key above thr.
+            let k = &self.kmax[d];
+            if inc {
+                (0, m - k.partition_point(|&x| x <= thr))
+            } else {
+                (k.partition_point(|&x| x > thr), 0)
+            }
+        })
+    }
 }
 
 /// The corner wrenches, arcs and classes of a part for one `mu > 0`.
@@ -153,6 +303,8 @@ struct Table {
     radius: f64,
     /// The part's size (bounding-box diagonal), the length unit of the witnesses.
     size: f64,
+    /// Groups carry prefix masks ([`Table::build_masks`]).
+    masks: bool,
 }
 
 const PER: usize = 4;
@@ -262,7 +414,9 @@ impl Table {
             .collect();
         let classes = Self::classes(part, &features, &corners, &arcs);
         let size = part.diameter_bound();
-        Table { features, corners, arcs, classes, radius, size }
+        let mut t = Table { features, corners, arcs, classes, radius, size, masks: false };
+        t.build_masks();
+        t
     }
 
     /// Groups features whose cone directions are exactly parallel (and same-sensed).
@@ -327,30 +481,13 @@ impl Table {
                 let first = members[0];
                 let nd = if matches!(features[first], Feature::Edge(_)) { 2 } else { 4 };
                 let dirs: Vec<[f64; 2]> = (0..nd).map(|d| corners[first * PER + d].unit).collect();
-                let mut by_min = vec![Vec::with_capacity(members.len()); nd];
-                let mut by_max = vec![Vec::with_capacity(members.len()); nd];
-                for &k in &members {
-                    let pts: Vec<[f64; 2]> = match features[k] {
-                        Feature::Edge(_) => vec![corners[k * PER].point, corners[k * PER + 2].point],
-                        Feature::Vertex(_) => vec![corners[k * PER].point],
-                    };
-                    for (d, u) in dirs.iter().enumerate() {
-                        let keys = pts.iter().map(|p| p[0] * u[1] - p[1] * u[0]);
-                        let lo = keys.clone().fold(f64::INFINITY, f64::min);
-                        let hi = keys.fold(f64::NEG_INFINITY, f64::max);
-                        by_min[d].push((lo, k as u32));
-                        by_max[d].push((hi, k as u32));
-                    }
-                }
-                for l in by_min.iter_mut().chain(by_max.iter_mut()) {
-                    l.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-                }
+                let groups = Group::build(&members, nd == 2, corners, &dirs);
                 // The widest member arc (vertex arcs differ with their edges' lengths
                 // only by rounding).
                 let arc =
                     members.iter().map(|&k| arcs[k]).fold(arcs[first], |a, b| if b.width > a.width { b } else { a });
                 let arc = Arc { start: wrap(arc.start - ANGLE_MARGIN), width: arc.width + 2.0 * ANGLE_MARGIN };
-                Class { arc, dirs, by_min, by_max }
+                Class { arc, dirs, groups }
             })
             .collect()
     }
@@ -481,23 +618,27 @@ fn arc_splits_gap(z: Arc, gs: f64, len: f64) -> bool {
 
 /// Symmetric set of closing pairs: a bit matrix for up to 20,000 features, else a hash.
 struct PairSet {
-    n: usize,
+    /// Words per row of the bit matrix (0 when the hash is used).
+    stride: usize,
     bits: Vec<u64>,
     hash: HashSet<u64>,
 }
 
 impl PairSet {
     fn new(n: usize) -> PairSet {
-        let bits = if n <= 20_000 { vec![0u64; (n * n).div_ceil(64)] } else { Vec::new() };
-        PairSet { n, bits, hash: HashSet::new() }
+        if n <= 20_000 {
+            let stride = n.div_ceil(64);
+            PairSet { stride, bits: vec![0u64; stride * n], hash: HashSet::new() }
+        } else {
+            PairSet { stride: 0, bits: Vec::new(), hash: HashSet::new() }
+        }
     }
     fn insert(&mut self, i: usize, j: usize) {
         if self.bits.is_empty() {
             self.hash.insert(((i.min(j) as u64) << 32) | i.max(j) as u64);
         } else {
             for (x, y) in [(i, j), (j, i)] {
-                let b = x * self.n + y;
-                self.bits[b / 64] |= 1 << (b % 64);
+                self.bits[x * self.stride + y / 64] |= 1 << (y % 64);
             }
         }
     }
@@ -505,8 +646,15 @@ impl PairSet {
         if self.bits.is_empty() {
             self.hash.contains(&(((i.min(j) as u64) << 32) | i.max(j) as u64))
         } else {
-            let b = i * self.n + j;
-            self.bits[b / 64] >> (b % 64) & 1 == 1
+            self.bits[i * self.stride + j / 64] >> (j % 64) & 1 == 1
+        }
+    }
+    /// Row `i` of the bit matrix (features closing with i), if the matrix is kept.
+    fn row(&self, i: usize) -> Option<&[u64]> {
+        if self.bits.is_empty() {
+            None
+        } else {
+            Some(&self.bits[i * self.stride..(i + 1) * self.stride])
         }
     }
 }
@@ -521,100 +669,86 @@ struct Hit {
 
 /// Per-thread scratch of the class selection.
 struct Scratch {
-    stamp: Vec<u32>,
-    round: u32,
     out: Vec<u32>,
+    /// One bit per feature (the bit-mask route of [`triples_of_pair`]).
+    mask: Vec<u64>,
 }
 
 impl Table {
-    /// An upper bound on how many features [`Table::select`] returns for the ray `s`
-    /// (binary searches only): the ray to select with is the one that keeps fewest.
-    fn selection_bound(&self, s: [f64; 3], gap: (f64, f64)) -> usize {
-        let pi = std::f64::consts::PI;
-        let slack = TORQUE_MARGIN * (1.0 + self.radius) * (s[0].abs() + s[1].abs() + s[2].abs());
-        let mut total = 0;
-        for cl in &self.classes {
-            if gap.1 > pi + ANGLE_MARGIN && !arc_splits_gap(cl.arc, gap.0, gap.1) {
-                continue;
-            }
-            for (d, u) in cl.dirs.iter().enumerate() {
-                let base = s[0] * u[0] + s[1] * u[1];
-                total += if s[2] > 0.0 {
-                    cl.by_min[d].partition_point(|x| x.0 < (slack - base) / s[2])
-                } else if s[2] < 0.0 {
-                    let l = &cl.by_max[d];
-                    l.len() - l.partition_point(|x| x.0 <= (slack - base) / s[2])
-                } else if base <= slack {
-                    cl.by_min[d].len()
-                } else {
-                    0
-                };
-            }
-        }
-        total
+    /// Features `z` (in any order) that might break every ray of a pair (a corner with
+    /// `s . g < 0` for each ray `s`), among the classes that can close the angular gap:
+    /// in each translate group, each ray keeps a prefix and a suffix of the order, and
+    /// the survivors are what no ray cuts out. Thresholds carry a wide margin, so every
+    /// feature that breaks all rays is kept; the exact test of each ray follows.
+    fn select(&self, rays: &[Ray], gap: (f64, f64), sc: &mut Scratch) {
+        sc.out.clear();
+        let out = &mut sc.out;
+        self.runs(rays, gap, |g, lo, hi| out.extend_from_slice(&g.members[lo..hi]));
     }
 
-    /// Features `z` (in any order) with a corner that breaks the separator (`s . g < 0`),
-    /// among the classes that can close the gap; every other feature is proven not to
-    /// complete the pair. `s` is the exact separator `exact` in doubles (scaled): sorted
-    /// keys settle every corner whose sign the doubles decide with a wide margin, and
-    /// the few inside the margin (exact zeros: collinear corners, 45-degree cones on
-    /// rectilinear parts) are decided exactly.
-    fn select(&self, s: [f64; 3], exact: &[Dyadic; 3], gap: (f64, f64), sc: &mut Scratch) {
-        sc.out.clear();
-        sc.round = sc.round.wrapping_add(1);
-        if sc.round == 0 {
-            sc.stamp.iter_mut().for_each(|x| *x = 0);
-            sc.round = 1;
-        }
+    /// The survivors of [`Table::select`] as runs `lo..hi` of each group's order.
+    fn runs<'s>(&'s self, rays: &[Ray], gap: (f64, f64), mut run: impl FnMut(&'s Group, usize, usize)) {
         let pi = std::f64::consts::PI;
-        let slack = TORQUE_MARGIN * (1.0 + self.radius) * (s[0].abs() + s[1].abs() + s[2].abs());
-        let breaks = |z: u32, d: usize, is_edge: bool| {
-            let b = z as usize * PER + d;
-            let neg = |i: usize| crate::kernel::dot3(exact, &self.corners[i].exact).sign() == Sign::Negative;
-            neg(b) || (is_edge && neg(b + 2))
-        };
+        let mut holes: Vec<(usize, usize)> = Vec::with_capacity(rays.len());
         for cl in &self.classes {
             if gap.1 > pi + ANGLE_MARGIN && !arc_splits_gap(cl.arc, gap.0, gap.1) {
                 continue;
             }
-            let is_edge = cl.dirs.len() == 2;
-            for (d, u) in cl.dirs.iter().enumerate() {
-                // A corner breaks s when base + s2 * key < 0: surely below -slack,
-                // possibly up to +slack.
-                let base = s[0] * u[0] + s[1] * u[1];
-                let (sure, maybe): (&[(f64, u32)], &[(f64, u32)]) = if s[2] > 0.0 {
-                    let l = &cl.by_min[d];
-                    let lo = l.partition_point(|x| x.0 < (-slack - base) / s[2]);
-                    let hi = l.partition_point(|x| x.0 < (slack - base) / s[2]);
-                    (&l[..lo], &l[lo..hi.max(lo)])
-                } else if s[2] < 0.0 {
-                    let l = &cl.by_max[d];
-                    let lo = l.partition_point(|x| x.0 <= (slack - base) / s[2]);
-                    let hi = l.partition_point(|x| x.0 <= (-slack - base) / s[2]);
-                    (&l[hi.max(lo)..], &l[lo..hi.max(lo)])
-                } else if base < -slack {
-                    (&cl.by_min[d][..], &[])
-                } else if base <= slack {
-                    (&[], &cl.by_min[d][..])
-                } else {
-                    (&[], &[])
-                };
-                for &(_, z) in sure {
-                    let st = &mut sc.stamp[z as usize];
-                    if *st != sc.round {
-                        *st = sc.round;
-                        sc.out.push(z);
+            for g in &cl.groups {
+                let m = g.members.len();
+                holes.clear();
+                for r in rays {
+                    let s = r.f;
+                    let slack = TORQUE_MARGIN * (1.0 + self.radius) * (s[0].abs() + s[1].abs() + s[2].abs());
+                    let (mut p, mut q, mut all) = (0usize, 0usize, false);
+                    for (d, u) in cl.dirs.iter().enumerate() {
+                        match g.cut(d, s, s[0] * u[0] + s[1] * u[1], slack) {
+                            None => {
+                                all = true;
+                                break;
+                            }
+                            Some((a, b)) => {
+                                p = p.max(a);
+                                q = q.max(b);
+                            }
+                        }
+                    }
+                    if !all && p + q < m {
+                        holes.push((p, m - q));
                     }
                 }
-                for &(_, z) in maybe {
-                    if sc.stamp[z as usize] != sc.round && breaks(z, d, is_edge) {
-                        sc.stamp[z as usize] = sc.round;
-                        sc.out.push(z);
+                holes.sort_unstable();
+                let mut at = 0usize;
+                for &(h0, h1) in holes.iter().chain(std::iter::once(&(m, m))) {
+                    if h0 > at {
+                        run(g, at, h0);
                     }
+                    at = at.max(h1);
                 }
             }
         }
+    }
+
+    /// Builds the groups' prefix masks when they are few (the bit-mask route).
+    fn build_masks(&mut self) {
+        let groups: usize = self.classes.iter().map(|c| c.groups.len()).sum();
+        let words = self.len().div_ceil(64);
+        let total: usize = self.classes.iter().flat_map(|c| &c.groups).map(|g| (g.members.len() + 1) * words).sum();
+        if groups > 64 || total > (1 << 23) {
+            return;
+        }
+        for cl in &mut self.classes {
+            for g in &mut cl.groups {
+                let mut p = vec![0u64; (g.members.len() + 1) * words];
+                for (j, &z) in g.members.iter().enumerate() {
+                    let (prev, next) = p.split_at_mut((j + 1) * words);
+                    next[..words].copy_from_slice(&prev[j * words..]);
+                    next[z as usize / 64] |= 1 << (z % 64);
+                }
+                g.prefix = p;
+            }
+        }
+        self.masks = true;
     }
 }
 
@@ -922,20 +1056,7 @@ fn pair_rays(t: &Table, a: u32, b: u32) -> (Vec<Ray>, bool) {
             if sel.parallel(i, j) {
                 continue;
             }
-            let (mut pos, mut neg) = (false, false);
-            for k in 0..m {
-                if k == i || k == j {
-                    continue;
-                }
-                match sel.orient(i, j, k) {
-                    Sign::Positive => pos = true,
-                    Sign::Negative => neg = true,
-                    Sign::Zero => {}
-                }
-                if pos && neg {
-                    break;
-                }
-            }
+            let (pos, neg) = sides(&sel, i, j);
             if pos && neg {
                 continue;
             }
@@ -943,7 +1064,8 @@ fn pair_rays(t: &Table, a: u32, b: u32) -> (Vec<Ray>, bool) {
             let c = cross3(&t.corners[gi].approx, &t.corners[gj].approx);
             let mx = c.iter().fold(0.0f64, |x, y| x.max(y.v.abs()));
             let err = c.iter().fold(0.0f64, |x, y| x.max(y.e));
-            let mut ray = Ray { f: [0.0; 3], gi, gj, neg, exact: None };
+            let approx = if neg { [c[0].neg(), c[1].neg(), c[2].neg()] } else { c };
+            let mut ray = Ray { f: [0.0; 3], approx, gi, gj, neg, exact: None };
             let sgn = if neg { -1.0 } else { 1.0 };
             let v = if mx.is_finite() && err <= 1e-12 * mx {
                 [sgn * c[0].v, sgn * c[1].v, sgn * c[2].v]
@@ -977,20 +1099,7 @@ fn closes_after_rays(t: &Table, a: u32, b: u32, c: u32) -> bool {
             if sel.parallel(i, j) {
                 continue;
             }
-            let (mut pos, mut neg) = (false, false);
-            for k in 0..m {
-                if k == i || k == j {
-                    continue;
-                }
-                match sel.orient(i, j, k) {
-                    Sign::Positive => pos = true,
-                    Sign::Negative => neg = true,
-                    Sign::Zero => {}
-                }
-                if pos && neg {
-                    break;
-                }
-            }
+            let (pos, neg) = sides(&sel, i, j);
             if !(pos && neg) {
                 return false;
             }
@@ -1017,9 +1126,12 @@ fn breaks(t: &Table, ray: &mut Ray, z: u32) -> bool {
         return false;
     }
     for c in 0..PER {
-        let g = z as usize * PER + c;
-        let e = ray.exact(t);
-        if crate::kernel::dot3(e, &t.corners[g].exact).sign() == Sign::Negative {
+        let g = &t.corners[z as usize * PER + c];
+        let sign = match crate::kernel::dot3(&ray.approx, &g.approx).sign() {
+            Some(s) => s,
+            None => crate::kernel::dot3(ray.exact(t), &g.exact).sign(),
+        };
+        if sign == Sign::Negative {
             return true;
         }
     }
@@ -1050,29 +1162,38 @@ fn triples_of_pair(
     let mut cands: Vec<u32> = Vec::new();
     let (mut rays, complete) = pair_rays(t, a, b);
     let gap = max_gap(&[t.arcs[au], t.arcs[bu]]);
-    // Select with the ray that keeps fewest features (estimated by binary searches when
-    // there are few classes; else the ray with the largest torque part, which sorts the
-    // classes best); every survivor must then break every other ray too.
-    let best = if t.classes.len() <= 64 {
-        (0..rays.len()).min_by_key(|&k| (t.selection_bound(rays[k].f, gap), k))
-    } else {
-        (0..rays.len()).max_by(|&i, &j| {
-            let r = |k: usize| rays[k].f[2].abs();
-            r(i).total_cmp(&r(j)).then(j.cmp(&i))
-        })
-    };
-    match best {
-        Some(k) => {
-            let f = rays[k].f;
-            let e = rays[k].exact(t).clone();
-            t.select(f, &e, gap, sc);
-            for &c in sc.out.iter() {
-                if c > b && (0..rays.len()).all(|r| r == k || breaks(t, &mut rays[r], c)) {
+    if rays.is_empty() {
+        cands.extend(b + 1..t.len() as u32);
+    } else if let (true, Some(ra), Some(rb)) = (t.masks, pairs.row(au), pairs.row(bu)) {
+        // The bit-mask route: runs of the groups as masks, minus the features that close
+        // with a or b (their triples are redundant), from the word of b + 1 on.
+        let w0 = (bu + 1) / 64;
+        let words = sc.mask.len();
+        sc.mask[w0..].iter_mut().for_each(|x| *x = 0);
+        let mask = &mut sc.mask;
+        t.runs(&rays, gap, |g, lo, hi| {
+            let (p0, p1) = (&g.prefix[lo * words..(lo + 1) * words], &g.prefix[hi * words..(hi + 1) * words]);
+            for w in w0..words {
+                mask[w] |= p1[w] & !p0[w];
+            }
+        });
+        for w in w0..words {
+            let mut bits = sc.mask[w] & !(ra[w] | rb[w]);
+            while bits != 0 {
+                let c = (w * 64 + bits.trailing_zeros() as usize) as u32;
+                bits &= bits - 1;
+                if c > b && (0..rays.len()).all(|r| breaks(t, &mut rays[r], c)) {
                     cands.push(c);
                 }
             }
         }
-        None => cands.extend(b + 1..t.len() as u32),
+    } else {
+        t.select(&rays, gap, sc);
+        for &c in sc.out.iter() {
+            if c > b && (0..rays.len()).all(|r| breaks(t, &mut rays[r], c)) {
+                cands.push(c);
+            }
+        }
     }
     cands.sort_unstable();
     let mut redundant_cs: Vec<u32> = Vec::new();
@@ -1221,7 +1342,7 @@ fn run_friction(
         let hits: Vec<Vec<Hit>> = (a..hi)
             .into_par_iter()
             .map_init(
-                || Scratch { stamp: vec![0; n], round: 0, out: Vec::new() },
+                || Scratch { out: Vec::new(), mask: vec![0; n.div_ceil(64)] },
                 |sc, x| triples_from(&t, &pairs, x as u32, opts, sc),
             )
             .collect();
@@ -1391,6 +1512,25 @@ mod tests {
                 parts.push(p);
             }
         }
+        // More than 64 direction groups: the member route instead of the bit masks.
+        let big: Vec<[f64; 2]> = (0..64)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 64.0;
+                let r = if i % 2 == 0 { 1.0 } else { rng.gen_range(0.3..0.9) };
+                [(r * a.cos() * 1024.0).round() / 1024.0, (r * a.sin() * 1024.0).round() / 1024.0]
+            })
+            .collect();
+        let big = Polygon::new(big).unwrap();
+        assert!(
+            Table::new(&big, &ExactParam::from_f64(0.25).unwrap())
+                .classes
+                .iter()
+                .map(|c| c.groups.len())
+                .sum::<usize>()
+                > 64
+        );
+        assert_eq!(all(&big, 0.25, true, false), all(&big, 0.25, false, false));
+        assert!(Table::new(&parts[0], &ExactParam::from_f64(0.25).unwrap()).masks);
         // Tiny and far-away copies: cancellation in the separators' doubles.
         let tiny: Vec<[f64; 2]> = parts[1].vertices().iter().map(|p| [p[0] * 1.7e-8, p[1] * 1.3e-8]).collect();
         parts.push(Polygon::new(tiny).unwrap());
