@@ -30,6 +30,11 @@ demo: build
 	mkdir -p $(dir $(DEMO_PICTURE))
 	$(VENV)/bin/immobilize plot $(DEMO_PART) $(DEMO_GRASP) -o $(DEMO_PICTURE)
 	@echo "picture of the grasp: $(CURDIR)/$(DEMO_PICTURE)"
+	$(VENV)/bin/immobilize enumerate $(DEMO_PART) --kind all --mu 0.3 --count
+	$(VENV)/bin/immobilize enumerate $(DEMO_PART) --kind force --mu 0.3 -o $(dir $(DEMO_PICTURE))force.jsonl
+	$(VENV)/bin/immobilize plot $(DEMO_PART) --grasps $(dir $(DEMO_PICTURE))force.jsonl --top 6 \
+	  -o $(dir $(DEMO_PICTURE))force-grasps.svg
+	@echo "the first six force-closure grasps: $(CURDIR)/$(dir $(DEMO_PICTURE))force-grasps.svg"
 
 # The browser test (tests/test_report_browser.py) opens report.html in Debian's chromium.
 # Installed once (about 30 s); a machine that has it skips this. Needs root and apt, as
