@@ -25,17 +25,23 @@
 //! enumeration restricted to three fingers ([`super::form_polygon`]).
 //!
 //! **The search.** Pairs: every pair of features is decided once (the closing pairs are
-//! kept in a bit table). Triples `a < b < c` (canonical feature order): for each pair
-//! `(a, b)` that does not close, the exact test that said so also gives a wrench `s`
-//! with `s . g >= 0` for all of their corners, which a third feature must break. Features
-//! are grouped into *direction classes* (parallel edges; concave vertices with parallel
-//! incident edges), sorted in each class by the torque coordinate of their corners along
-//! each cone direction, so the features whose corners can have `s . g < 0` are prefixes
-//! (or suffixes) of those sorted lists: a binary search per class and direction. Classes
-//! whose force directions cannot close the angular gap that `a` and `b` leave (when it
-//! is at least a half-turn) are skipped. Every survivor that contains no closing pair is
-//! decided exactly. The filters are floating point with a wide margin and never reject
-//! a feature that might break `s` (they only keep too many); every reported yes and no
+//! kept in a bit matrix). Triples `a < b < c` (canonical feature order): for each pair
+//! `(a, b)` that does not close, the same exact scan gives every extreme ray `s` of the
+//! wrenches the pair cannot resist (`s . g >= 0` for all of its corners), and a third
+//! feature completes the pair only if, for every ray, one of its corners has
+//! `s . g < 0`. Features are grouped into *direction classes* (parallel edges; concave
+//! vertices with parallel incident edges) and each class into *translate groups*
+//! (collinear edges, equal-vector translates along a line, collinear vertices), along
+//! which the torque coordinate of the corners is monotone: each ray keeps a prefix and
+//! a suffix of a group, found by binary search, and the survivors are what no ray cuts
+//! out. On parts with at most 64 groups the runs become bit masks, minus the bit-matrix
+//! rows of the features that close with `a` or `b` (their triples are redundant), so
+//! redundant third features are never visited. Classes whose force directions cannot
+//! close the angular gap that `a` and `b` leave (when it is at least a half-turn) are
+//! skipped. Every survivor is checked against every ray and then decided exactly, with
+//! only the corner pairs that can still separate scanned. The filters are floating
+//! point with a wide margin (then the rigorous `Approx` filter, then the exact kernel)
+//! and never reject a feature that might complete the pair; every reported yes and no
 //! is the exact test's.
 //!
 //! **Witnesses.** Positive weights on the corners that balance them give each edge
