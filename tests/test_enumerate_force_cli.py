@@ -95,3 +95,25 @@ def test_count_equals_records(mu):
     part = Polygon.from_file(ROOT / PART)
     counts = part.count("force", mu=mu)["force"]
     assert sum(counts.values()) == len(part.enumerate("force", mu=mu))
+
+
+def test_exact_witness_of_every_rounded_row():
+    """Rows whose placement doubles cannot express (t_rounded) get it exactly from
+    Polygon.witness(features, mu=...); every witness it gives is in force closure."""
+    slit = [(0.0, 2.0), (1.2, 2.0), (1.2, 0.125), (1.2000001, 0.125), (1.2000001, 2.0),
+            (4.0, 2.0), (4.0, 0.0), (0.0, 0.0)]
+    part = Polygon(slit)
+    rows = part.enumerate("force", mu=0.1)
+    rounded = rows[rows["t_rounded"]]
+    assert len(rounded) > 0
+    for row in rows:
+        fingers = part.witness(Polygon.feature_names(row), mu=0.1)
+        assert fingers is not None and part.check(fingers, mu=0.1).force_closure
+    assert any(isinstance(f.t, Fraction) for row in rounded
+               for f in part.witness(Polygon.feature_names(row), mu=0.1) if f.kind == "e")
+    assert part.witness(["e0"], mu=0.1) is None  # one finger never holds a part
+    for pair in (["e1", "v3"], ["e0", "e4"]):  # a doubled edge adds nothing
+        doubled = [pair[0]] + pair
+        assert (part.witness(doubled, mu=0.1) is None) == (part.witness(pair, mu=0.1) is None)
+    w = part.witness(["e1", "e1", "v3"], mu=0.1)
+    assert w is not None and part.check(w, mu=0.1).force_closure and len(w) == 3

@@ -58,7 +58,7 @@ class Polygon:
         self, fingers: Sequence[FingerTuple], mu: tuple[int, int] | None = None
     ) -> list[list[str]]: ...
     def form_closure_witness(
-        self, features: Sequence[tuple[str, int]]
+        self, features: Sequence[tuple[str, int]], mu: tuple[int, int] | None = None
     ) -> tuple[bool, list[FingerTuple] | None]: ...
     # Every enumeration call is form closure, or force closure when mu = (num, den) is
     # given (then max_fingers is 2 or 3).

@@ -442,13 +442,17 @@ class Polygon:
         return self._core.write_form(target, format, include_redundant, k, progress, mu_core,
                                      append)
 
-    def witness(self, features) -> list[Finger] | None:
-        """An exact form-closure placement for a combination, or None if it has none.
+    def witness(self, features, mu=None) -> list[Finger] | None:
+        """An exact form-closure placement for a combination (force closure with
+        friction ``mu``), or None if it has none.
 
         Parameters
         ----------
         features : list of str
             Feature names such as ``["e0", "e0", "e2", "v3"]``.
+        mu : float, Fraction or str, optional
+            Friction coefficient: the placement is then in force closure (the exact
+            placement of a ``t_rounded`` row of ``enumerate("force", mu=...)``).
 
         Returns
         -------
@@ -467,8 +471,9 @@ class Polygon:
         for name in features:
             f = parse_finger(name if name.startswith("v") else f"{name}:1/2")
             items.append((f.kind, f.index))
+        m = as_mu(mu)
         with core_errors():
-            admits, fingers = self._core.form_closure_witness(items)
+            admits, fingers = self._core.form_closure_witness(items, mu_to_core(m))
         if not admits:
             return None
         out = []

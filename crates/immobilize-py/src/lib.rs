@@ -274,14 +274,29 @@ impl Polygon {
 
     /// `features`: list of `("e", i)` / `("v", i)`. Returns `(admits, witness)` where the
     /// witness is a list of fingers `("e", i, num, den)` / `("v", i)` or None.
-    fn form_closure_witness<'py>(&self, py: Python<'py>, features: &Bound<'py, PyAny>) -> PyResult<(bool, Py<PyAny>)> {
+    #[pyo3(signature = (features, mu=None))]
+    fn form_closure_witness<'py>(
+        &self,
+        py: Python<'py>,
+        features: &Bound<'py, PyAny>,
+        mu: Option<(BigInt, BigInt)>,
+    ) -> PyResult<(bool, Py<PyAny>)> {
         let fs = parse_features(features)?;
         immobilize::enumerate::validate_features(&self.inner, &fs).map_err(|e| grasp_error(py, &e, None))?;
-        let admits = py.detach(|| immobilize::enumerate::admits_form_closure(&self.inner, &fs));
-        if !admits {
-            return Ok((false, py.None()));
+        let mu = parse_mu(py, mu)?;
+        if let Some(m) = &mu {
+            immobilize::closure::validate_mu(m).map_err(|e| grasp_error(py, &e, None))?;
         }
-        let w = py.detach(|| immobilize::enumerate::form_closure_witness(&self.inner, &fs));
+        let w = py.detach(|| match &mu {
+            None if immobilize::enumerate::admits_form_closure(&self.inner, &fs) => {
+                Some(immobilize::enumerate::form_closure_witness(&self.inner, &fs))
+            }
+            Some(m) if immobilize::enumerate::admits_force_closure(&self.inner, &fs, m) => {
+                Some(immobilize::enumerate::force_closure_witness(&self.inner, &fs, m))
+            }
+            _ => None,
+        });
+        let Some(w) = w else { return Ok((false, py.None())) };
         let Some(w) = w else {
             return Err(PyValueError::new_err("internal error: no witness for an admitted combination"));
         };

@@ -1442,18 +1442,45 @@ pub fn count_force_polygon_progress(
     Ok(counts)
 }
 
-/// Does the multiset of features (validated, at most three fingers) admit a
-/// force-closure placement with friction `mu`? Exact.
+/// Does the multiset of features (validated) admit a force-closure placement with
+/// friction `mu`? Exact.
 pub fn admits_force_closure(part: &Polygon, features: &[Feature], mu: &ExactParam) -> bool {
     if mu.sign().is_zero() {
         return super::combination::admits_form_closure(part, features);
     }
     let t = Table::new(part, mu);
+    closes(&t, &distinct_ids(&t, features)).is_ok()
+}
+
+/// Table indices of the distinct features (a second finger on an edge adds nothing with
+/// friction, see the module docs).
+fn distinct_ids(t: &Table, features: &[Feature]) -> Vec<u32> {
     let mut ids: Vec<u32> =
-        features.iter().map(|f| t.features.iter().position(|g| g == f).expect("feature") as u32).collect();
+        features.iter().map(|f| t.features.iter().position(|g| g == f).expect("validated feature") as u32).collect();
     ids.sort_unstable();
-    ids.dedup(); // a second finger on an edge adds nothing (module docs)
-    closes(&t, &ids).is_ok()
+    ids.dedup();
+    ids
+}
+
+/// A force-closure placement (one finger per entry of `features`, in sorted feature
+/// order, checked exactly) for a validated multiset that admits one, else `None`.
+pub fn force_closure_witness(part: &Polygon, features: &[Feature], mu: &ExactParam) -> Option<Vec<Finger>> {
+    if mu.sign().is_zero() {
+        return super::combination::form_closure_witness(part, features);
+    }
+    let t = Table::new(part, mu);
+    let ids = distinct_ids(&t, features);
+    closes(&t, &ids).ok()?;
+    let mut fingers = witness(part, &t, mu, &ids);
+    // A repeated edge gets its second finger beside the first.
+    let mut sorted: Vec<Feature> = features.to_vec();
+    sorted.sort();
+    for w in sorted.windows(2) {
+        if w[0] == w[1] {
+            fingers = padded(fingers, w[0]);
+        }
+    }
+    Some(sort_fingers(fingers))
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@ pub mod form_walk;
 pub use combination::{admits_form_closure, form_closure_witness, validate_features, NormalTable};
 pub use force_polygon::{
     admits_force_closure, count_force_polygon_progress, enumerate_force_polygon, enumerate_force_polygon_batched,
-    ForceOptions,
+    force_closure_witness, ForceOptions,
 };
 pub use form_polygon::{
     combination_type, count_form_polygon, count_form_polygon_progress, enumerate_form_polygon,
