@@ -533,6 +533,11 @@ impl SpanPredicates for Sel<'_> {
     }
     fn orient(&self, i: usize, j: usize, k: usize) -> Sign {
         let (a, b, c) = (self.corner(i), self.corner(j), self.corner(k));
+        if a.point == b.point && b.point == c.point {
+            // Forces through one point span a plane of wrenches: an exact zero that no
+            // filter can certify on inexact data.
+            return Sign::Zero;
+        }
         if let Some(s) = det3_static(&a.approx, &b.approx, &c.approx) {
             return s;
         }
@@ -875,20 +880,20 @@ fn centre(g: &[[f64; 3]], lam: &mut [f64]) -> bool {
                 }
             }
         }
-        let y: Vec<f64> = (0..4).map(|row| m[row][4] / m[row][row]).collect();
+        let y: [f64; 4] = std::array::from_fn(|row| m[row][4] / m[row][row]);
         let mut step = 1.0f64;
         let mut change = 0.0f64;
-        let delta: Vec<f64> = (0..k)
-            .map(|i| {
-                let by = g[i][0] * y[0] + g[i][1] * y[1] + g[i][2] * y[2] + y[3];
-                let d = lam[i] - lam[i] * lam[i] * by;
-                if d < 0.0 {
-                    step = step.min(0.9 * lam[i] / -d);
-                }
-                change = change.max((d / lam[i]).abs());
-                d
-            })
-            .collect();
+        // At most 12 corners (three features of four): no allocation per step.
+        let mut delta = [0.0f64; 3 * PER];
+        for i in 0..k {
+            let by = g[i][0] * y[0] + g[i][1] * y[1] + g[i][2] * y[2] + y[3];
+            let d = lam[i] - lam[i] * lam[i] * by;
+            if d < 0.0 {
+                step = step.min(0.9 * lam[i] / -d);
+            }
+            change = change.max((d / lam[i]).abs());
+            delta[i] = d;
+        }
         if !step.is_finite() || step <= 0.0 {
             return false;
         }

@@ -170,6 +170,11 @@ impl WrenchSet {
     /// computable data), then the exact kernel.
     pub fn orient(&self, i: usize, j: usize, k: usize) -> Sign {
         let g = &self.gens;
+        if g[i].source.finger == g[j].source.finger && g[j].source.finger == g[k].source.finger {
+            // One finger pushes from one point, and forces through one point span a
+            // plane of wrenches: an exact zero that no filter can certify on inexact data.
+            return Sign::Zero;
+        }
         if let Some(s) = det3_static(&g[i].approx, &g[j].approx, &g[k].approx) {
             return s;
         }
