@@ -24,6 +24,7 @@ exactly representable coordinates and transforms comes through bit for bit.
 from __future__ import annotations
 
 import contextlib
+import importlib
 import math
 import numbers
 from dataclasses import dataclass
@@ -565,3 +566,14 @@ def flatten_elliptic_arc(center: Point, u: Point, v: Point, t0: float, sweep: fl
     if end is not None:
         out[-1] = (float(end[0]), float(end[1]))
     return out
+
+
+def require(module: str, name: str, what: str):
+    """Import an optional reader library, or raise a PartFileError for file `name` that
+    says which package the `what` format needs and how to install it."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise PartFileError(
+            name, f"reading {what} files needs the {module} package: "
+                  "pip install 'immobilize[readers]'") from None

@@ -48,6 +48,7 @@ from immobilize.io._outline import (
     fmt,
     outline_errors,
     polygon_from_pieces,
+    require,
 )
 
 __all__ = ["read_dxf_part", "INSUNITS"]
@@ -70,13 +71,7 @@ _FULL_TURN = 2 * math.pi
 
 
 def _ezdxf(name: str):
-    try:
-        import ezdxf
-    except ImportError:
-        raise PartFileError(
-            name, "reading DXF files needs the ezdxf package: "
-                  "pip install 'immobilize[readers]'") from None
-    return ezdxf
+    return require("ezdxf", name, "DXF")
 
 
 def read_dxf_part(path: str | os.PathLike, *, flatten: float | None = None,

@@ -54,6 +54,7 @@ from immobilize.io._outline import (
     fmt,
     outline_errors,
     polygon_from_pieces,
+    require,
 )
 
 __all__ = ["read_svg_part"]
@@ -73,13 +74,7 @@ _CURVE_NAMES = {"CubicBezier": ("C", "S", "cubic Bézier"),
 
 
 def _svgelements(name: str):
-    try:
-        import svgelements
-    except ImportError:
-        raise PartFileError(
-            name, "reading SVG files needs the svgelements package: "
-                  "pip install 'immobilize[readers]'") from None
-    return svgelements
+    return require("svgelements", name, "SVG")
 
 
 def read_svg_part(path: str | os.PathLike, *, flatten: float | None = None,

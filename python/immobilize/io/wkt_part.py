@@ -13,19 +13,13 @@ from __future__ import annotations
 import os
 
 from immobilize.errors import PartFileError
-from immobilize.io._outline import check_read_options, fmt, polygon_from_rings
+from immobilize.io._outline import check_read_options, fmt, polygon_from_rings, require
 
 __all__ = ["read_wkt_part"]
 
 
 def _shapely(name: str):
-    try:
-        import shapely
-    except ImportError:
-        raise PartFileError(
-            name, "reading WKT files needs the shapely package: "
-                  "pip install 'immobilize[readers]'") from None
-    return shapely
+    return require("shapely", name, "WKT")
 
 
 def read_wkt_part(path: str | os.PathLike, *, flatten: float | None = None,
