@@ -128,7 +128,7 @@ from collections import Counter
 from fractions import Fraction
 from typing import Sequence
 
-from .enumerate_form import _parse, canonical, combination_type, witness_fingers
+from .enumerate_form import FormReference, _parse, canonical, combination_type, witness_fingers
 from .exact_lp import OPTIMAL, _maximize_int, _rank_int, _row_echelon, positively_spans
 from .wrenches import ExactPolygon, cross
 
@@ -352,32 +352,9 @@ class ForceReference:
             assert sum(v * c[k] for v, c in zip(u, cols)) == 0
         return u
 
-    @staticmethod
-    def _null_basis(cols):
-        """Integer basis (as vectors u) of ``{u : sum u_g g = 0}``."""
-        m = len(cols)
-        R, piv = _row_echelon([[c[k] for c in cols] for k in range(3)])
-        basis = []
-        for free in (j for j in range(m) if j not in piv):
-            u = [Fraction(0)] * m
-            u[free] = Fraction(1)
-            for row, pc in zip(R, piv):
-                u[pc] = -row[free]
-            den = 1
-            for x in u:
-                den = math.lcm(den, x.denominator)
-            basis.append([int(x * den) for x in u])
-        return basis
-
-    @staticmethod
-    def _principal_lattice(r, order=3):
-        """``{y in Z^r : y >= 0, sum y <= order}`` (unisolvent for degree <= order)."""
-        for total in range(order + 1):
-            for combo in itertools.combinations_with_replacement(range(r), total):
-                y = [0] * r
-                for i in combo:
-                    y[i] += 1
-                yield y
+    # The same integer null basis and principal lattice as the form reference.
+    _null_basis = staticmethod(FormReference._null_basis)
+    _principal_lattice = staticmethod(FormReference._lattice)
 
     def _escape_rank_trap(self, ustar, cols, edges, verts):
         """A point of F of rank 3 (integer u > 0), or None when F has none (proof in
