@@ -52,6 +52,8 @@ pub struct FormGrasp {
     pub redundant: bool,
     /// A placement in form closure (exactly checked), in the order of `features`.
     pub witness: Vec<Finger>,
+    /// Second-order records: where the normals of the witness meet, and the room there is.
+    pub meet: Option<Box<super::second_order_polygon::Meet>>,
 }
 
 /// Options of the form-closure enumeration.
@@ -283,7 +285,7 @@ fn run(
                         continue;
                     }
                     let witness = if opts.witnesses { table.witness(&ms) } else { Vec::new() };
-                    emit(FormGrasp { features: ms, redundant, witness })?;
+                    emit(FormGrasp { features: ms, redundant, witness, meet: None })?;
                 }
             }
             if !progress(done, total) {
@@ -373,7 +375,7 @@ fn run_walks(
                         if h.redundant && !opts.include_redundant {
                             continue;
                         }
-                        emit(FormGrasp { features: ms.to_vec(), redundant: h.redundant, witness: Vec::new() })?;
+                        emit(FormGrasp { features: ms.to_vec(), redundant: h.redundant, witness: Vec::new(), meet: None })?;
                     }
                 }
                 if !progress(done, total) {

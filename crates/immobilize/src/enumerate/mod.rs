@@ -10,6 +10,7 @@ pub mod form_four_edges;
 pub mod form_polygon;
 pub mod form_rectilinear;
 pub mod form_walk;
+pub mod second_order_polygon;
 
 pub use combination::{admits_form_closure, form_closure_witness, validate_features, NormalTable};
 pub use force_polygon::{
@@ -19,4 +20,8 @@ pub use force_polygon::{
 pub use form_polygon::{
     combination_type, count_form_polygon, count_form_polygon_progress, enumerate_form_polygon,
     enumerate_form_polygon_batched, FormGrasp, FormOptions,
+};
+pub use second_order_polygon::{
+    admits_second_order, count_second_order_polygon_progress, enumerate_second_order_polygon,
+    enumerate_second_order_polygon_batched, second_order_witness, Meet, SecondOrderOptions,
 };

@@ -31,6 +31,9 @@ pub enum RecordKind {
     Form,
     /// Force closure with Coulomb friction `mu`.
     Force { mu: ExactParam },
+    /// Second-order immobility with frictionless fingers (records carry where the normals
+    /// meet: `meet`, `meet_region`, `clearance`).
+    SecondOrder,
 }
 
 /// The fixed bytes of every record of one kind and format: what comes before the
@@ -59,7 +62,11 @@ impl RecordShape {
                 h.extend_from_slice(b", \"features\": [");
                 (h, b"]}\n".to_vec())
             }
+            (RecordFormat::Jsonl, RecordKind::SecondOrder) => {
+                (b"{\"kind\": \"second-order\", \"features\": [".to_vec(), b"]}\n".to_vec())
+            }
             (RecordFormat::Csv, RecordKind::Form) => (b"form,".to_vec(), b"\n".to_vec()),
+            (RecordFormat::Csv, RecordKind::SecondOrder) => (b"second-order,".to_vec(), b"\n".to_vec()),
             (RecordFormat::Csv, RecordKind::Force { mu }) => {
                 let mut t = b",".to_vec();
                 if mu.is_double() {
@@ -79,6 +86,9 @@ impl RecordShape {
         match (self.format, self.head.as_slice()) {
             (RecordFormat::Jsonl, _) => b"",
             (RecordFormat::Csv, b"form,") => b"kind,features,fingers,redundant,witness\n",
+            (RecordFormat::Csv, b"second-order,") => {
+                b"kind,features,fingers,redundant,witness,meet_x,meet_y,region_area,region_radius,clearance\n"
+            }
             (RecordFormat::Csv, _) => b"kind,features,fingers,redundant,witness,mu\n",
         }
     }
@@ -177,7 +187,22 @@ impl RecordFormat {
                         }
                     }
                 }
-                out.extend_from_slice(tail);
+                match &g.meet {
+                    None => out.extend_from_slice(tail),
+                    Some(m) => {
+                        out.extend_from_slice(b"], \"meet\": [");
+                        num(out, m.point[0]);
+                        out.extend_from_slice(b", ");
+                        num(out, m.point[1]);
+                        out.extend_from_slice(b"], \"meet_region\": {\"area\": ");
+                        num(out, m.area);
+                        out.extend_from_slice(b", \"radius\": ");
+                        num(out, m.radius);
+                        out.extend_from_slice(b"}, \"clearance\": ");
+                        num(out, m.clearance);
+                        out.extend_from_slice(&tail[1..]);
+                    }
+                }
             }
             RecordFormat::Csv => {
                 out.extend_from_slice(head);
@@ -211,6 +236,12 @@ impl RecordFormat {
                                 out.extend_from_slice(t.to_fraction_string().as_bytes());
                             }
                         }
+                    }
+                }
+                if let Some(m) = &g.meet {
+                    for x in [m.point[0], m.point[1], m.area, m.radius, m.clearance] {
+                        out.push(b',');
+                        num(out, x);
                     }
                 }
                 out.extend_from_slice(tail);
