@@ -54,10 +54,15 @@ def test_kind_all_writes_both_kinds(tmp_path):
     part = Polygon.from_file(ROOT / PART)
     assert kinds.count("form") == len(part.enumerate("form"))
     assert kinds.count("force") == len(part.enumerate("force", mu=0.3))
-    assert kinds == sorted(kinds, key=["form", "force"].index)  # form first, then force
+    assert kinds.count("second-order") == len(part.enumerate("second-order"))
+    order = ["form", "force", "second-order"]
+    assert kinds == sorted(kinds, key=order.index)  # form, then force, then second order
     c = json.loads(_run("enumerate", PART, "--kind", "all", "--mu", "0.3", "--count").stdout)
-    assert set(c) == {"form", "force"}
+    assert set(c) == {"form", "force", "second-order"}
     assert sum(c["force"].values()) == kinds.count("force")
+    # Without --mu, all is every frictionless kind.
+    c = json.loads(_run("enumerate", PART, "--kind", "all", "--count").stdout)
+    assert set(c) == {"form", "second-order"}
 
 
 def test_exact_fraction_mu_is_kept_exact():

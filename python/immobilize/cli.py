@@ -228,10 +228,11 @@ def report(part: str, mu: str | None, output: str, max_rows: int | None,
 @_reader_options
 @click.option("--kind", default="form", show_default=True, metavar="KIND",
               help="form (frictionless form closure, up to 4 fingers), force (Coulomb "
-                   "friction, up to 3 fingers; needs --mu) or all (both; second order is "
-                   "coming).")
+                   "friction, up to 3 fingers; needs --mu), second-order (frictionless, "
+                   "curvature included: CSU edge triples and vertex-edge pairs) or all "
+                   "(form, force when --mu is given, then second-order).")
 @click.option("--mu", default=None, metavar="MU",
-              help="Friction coefficient for --kind force/all (decimal or p/q).")
+              help="Friction coefficient for --kind force or all (decimal or p/q).")
 @click.option("--format", "fmt", type=click.Choice(["jsonl", "csv"]), default="jsonl",
               show_default=True, help="Record format.")
 @click.option("--output", "-o", "output", default=None, metavar="FILE",
@@ -241,21 +242,27 @@ def report(part: str, mu: str | None, output: str, max_rows: int | None,
 @click.option("--count", "count_only", is_flag=True,
               help="Print counts per kind and combination type instead of records.")
 @click.option("--max-fingers", type=click.IntRange(2, 4), default=None,
-              help="At most 4 for form closure (default 4), 3 for force closure (default 3).")
+              help="At most 4 for form closure (default 4), 3 for force closure and second "
+                   "order (default 3).")
 def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None,
               include_redundant: bool, count_only: bool, max_fingers: int | None) -> None:
     """Every minimal combination of fingers that immobilizes the part, with a witness."""
-    if kind not in ("form", "force", "all"):
-        raise click.UsageError(f"--kind {kind!r}: expected form, force or all "
-                               "(second-order enumeration is being built)")
-    if kind in ("force", "all") and mu is None:
+    if kind not in ("form", "force", "second-order", "all"):
+        raise click.UsageError(f"--kind {kind!r}: expected form, force, second-order or all")
+    if kind == "force" and mu is None:
         raise click.UsageError(f"--kind {kind} needs --mu MU (the friction coefficient)")
-    if kind == "form" and mu is not None:
-        raise click.UsageError("--mu is for --kind force or all (form closure is frictionless)")
+    if kind in ("form", "second-order") and mu is not None:
+        raise click.UsageError(f"--mu is for --kind force or all ({kind} is frictionless)")
+    if kind == "second-order" and max_fingers == 4:
+        raise click.UsageError("--kind second-order: --max-fingers 2 or 3 (four frictionless "
+                               "fingers are the form-closure enumeration)")
     polygon = _read_part(part)
-    jobs = [("form", None), ("force", mu)] if kind == "all" else [(kind, mu)]
+    if kind == "all":
+        jobs = [("form", None)] + ([("force", mu)] if mu is not None else []) + [("second-order", None)]
+    else:
+        jobs = [(kind, mu)]
     fingers = {k: (None if max_fingers is None else
-                   (min(max_fingers, 3) if kind == "all" and k == "force" else max_fingers))
+                   (min(max_fingers, 3) if kind == "all" and k != "form" else max_fingers))
                for k, _ in jobs}
     progress = _progress_bar() if sys.stderr.isatty() else None
     if count_only:

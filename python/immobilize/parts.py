@@ -309,19 +309,29 @@ class Polygon:
 
         Parameters
         ----------
-        kind : {"form", "force"}
+        kind : {"form", "force", "second-order"}
             ``"form"``: frictionless form closure with at most four fingers on edges and
             concave vertices (every combination type, two fingers on one edge included).
             ``"force"``: force closure with Coulomb friction ``mu`` and at most three
             fingers (every combination type: two edges, a concave vertex and an edge,
             two or three concave vertices, three edges, ...); with ``mu = 0`` exactly the
             form-closure combinations of at most three fingers.
+            ``"second-order"``: frictionless second-order immobility (curvature effects,
+            thesis chapter 6): every triple of distinct edges satisfying the CSU condition
+            and every pair of a concave vertex and an edge of Lemma 6.5. The array then
+            has the extra fields ``meet`` (float64, 2; where the witness's normals meet),
+            ``region_area`` and ``region_radius`` (the region of possible meeting points:
+            its area and the radius of the largest disc around ``meet`` inside it) and
+            ``clearance`` (the smallest distance of an edge finger from an end of its
+            edge). Its witnesses are exact rationals, so ``t_rounded`` is set on almost
+            every row: :meth:`witness` with ``kind="second-order"`` gives them exactly.
         mu : float, Fraction or str
             The friction coefficient (``kind="force"`` only), ``>= 0``.
         include_redundant : bool
             Also return combinations of which a proper sub-multiset already holds.
         max_fingers : int
-            At most 4 for ``"form"`` (default 4), at most 3 for ``"force"`` (default 3).
+            At most 4 for ``"form"`` (default 4), at most 3 for ``"force"`` and
+            ``"second-order"`` (default 3; 2 gives the vertex-edge pairs only).
         algorithm : {"auto", "loop"}
             ``"auto"`` picks the fastest exact routine per combination type;
             ``"loop"`` decides every candidate multiset (the brute-force baseline, for
@@ -348,12 +358,9 @@ class Polygon:
         >>> len(grasps), Polygon.feature_names(grasps[0])
         (5, ['e0', 'e5', 'v3'])
         """
-        k, mu_core = _job(kind, mu, max_fingers)
-        raw = self._core.enumerate_form(include_redundant, k, True, _fast(algorithm), mu_core)
-        out = np.zeros(len(raw["fingers"]), dtype=GRASP_DTYPE)
-        for name in ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded"):
-            out[name] = raw[name]
-        return out
+        k, mu_core, so = _job(kind, mu, max_fingers)
+        raw = self._core.enumerate_form(include_redundant, k, True, _fast(algorithm), mu_core, so)
+        return _rows(raw, so)
 
     def iter_enumerate(self, kind: str = "form", *, mu=None, batch_size: int = 65536,
                        include_redundant: bool = False, max_fingers: int | None = None):
@@ -380,15 +387,12 @@ class Polygon:
         >>> sum(len(b) for b in part.iter_enumerate("form", batch_size=2))
         5
         """
-        k, mu_core = _job(kind, mu, max_fingers)
+        k, mu_core, so = _job(kind, mu, max_fingers)
         if int(batch_size) < 1:
             raise InvalidGraspError(f"batch_size {batch_size!r}: expected a positive integer",
                                     kind="bad-batch-size")
-        for raw in self._core.iter_form(include_redundant, k, int(batch_size), mu_core):
-            out = np.zeros(len(raw["fingers"]), dtype=GRASP_DTYPE)
-            for name in ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded"):
-                out[name] = raw[name]
-            yield out
+        for raw in self._core.iter_form(include_redundant, k, int(batch_size), mu_core, so):
+            yield _rows(raw, so)
 
     def count(self, kind: str = "form", *, mu=None, include_redundant: bool = False,
               max_fingers: int | None = None, algorithm: str = "auto", progress=None) -> dict:
@@ -409,9 +413,9 @@ class Polygon:
         >>> Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]]).count()
         {'form': {'1v+2e': 1, '4e': 4}}
         """
-        k, mu_core = _job(kind, mu, max_fingers)
+        k, mu_core, so = _job(kind, mu, max_fingers)
         return {kind: dict(self._core.count_form(include_redundant, k, _fast(algorithm), progress,
-                                                 mu_core))}
+                                                 mu_core, so))}
 
     def write_grasps(self, path=None, *, kind: str = "form", mu=None, format: str = "jsonl",
                      include_redundant: bool = False, max_fingers: int | None = None,
@@ -435,16 +439,17 @@ class Polygon:
         int
             Number of records written.
         """
-        k, mu_core = _job(kind, mu, max_fingers)
+        k, mu_core, so = _job(kind, mu, max_fingers)
         if format not in ("jsonl", "csv"):
             raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
         target = None if path is None else os.fspath(path)
         return self._core.write_form(target, format, include_redundant, k, progress, mu_core,
-                                     append)
+                                     append, so)
 
-    def witness(self, features, mu=None) -> list[Finger] | None:
+    def witness(self, features, mu=None, kind: str | None = None) -> list[Finger] | None:
         """An exact form-closure placement for a combination (force closure with
-        friction ``mu``), or None if it has none.
+        friction ``mu``; second-order immobility with ``kind="second-order"``), or None if
+        it has none.
 
         Parameters
         ----------
@@ -471,9 +476,13 @@ class Polygon:
         for name in features:
             f = parse_finger(name if name.startswith("v") else f"{name}:1/2")
             items.append((f.kind, f.index))
+        if kind not in (None, "form", "force", "second-order"):
+            raise InvalidGraspError(f"kind {kind!r}: expected 'form', 'force' or 'second-order'",
+                                    kind="bad-kind")
         m = as_mu(mu)
         with core_errors():
-            admits, fingers = self._core.form_closure_witness(items, mu_to_core(m))
+            admits, fingers = self._core.form_closure_witness(items, mu_to_core(m),
+                                                              kind == "second-order")
         if not admits:
             return None
         out = []
@@ -529,15 +538,37 @@ class Polygon:
 GRASP_DTYPE = np.dtype([("features", np.int64, (4,)), ("is_vertex", np.bool_, (4,)),
                         ("t", np.float64, (4,)), ("fingers", np.uint8), ("redundant", np.bool_),
                         ("t_rounded", np.bool_)])
+SECOND_ORDER_DTYPE = np.dtype(GRASP_DTYPE.descr + [
+    ("meet", np.float64, (2,)), ("region_area", np.float64), ("region_radius", np.float64),
+    ("clearance", np.float64)])
+_SECOND_ORDER_FIELDS = ("meet", "region_area", "region_radius", "clearance")
 
 
-def _job(kind: str, mu, max_fingers) -> tuple[int, tuple[int, int] | None]:
-    """Validated (max_fingers, mu for the core) of an enumeration."""
-    if kind == "form":
+def _rows(raw, second_order: bool) -> np.ndarray:
+    """The structured array of one batch of core columns."""
+    out = np.zeros(len(raw["fingers"]), dtype=SECOND_ORDER_DTYPE if second_order else GRASP_DTYPE)
+    names = ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded")
+    if second_order and len(out):
+        names += _SECOND_ORDER_FIELDS
+    for name in names:
+        out[name] = raw[name]
+    return out
+
+
+def _job(kind: str, mu, max_fingers) -> tuple[int, tuple[int, int] | None, bool]:
+    """Validated (max_fingers, mu for the core, second order?) of an enumeration."""
+    if kind in ("form", "second-order"):
         if mu is not None:
-            raise InvalidGraspError("mu is only for kind='force' (form closure is frictionless)",
-                                    kind="bad-mu")
-        return _max_fingers(4 if max_fingers is None else max_fingers), None
+            raise InvalidGraspError(
+                f"mu is only for kind='force' ({'form closure' if kind == 'form' else 'second-order immobility'}"
+                " is frictionless)", kind="bad-mu")
+        if kind == "form":
+            return _max_fingers(4 if max_fingers is None else max_fingers), None, False
+        k = 3 if max_fingers is None else max_fingers
+        if not isinstance(k, int) or not 2 <= k <= 3:
+            raise InvalidGraspError(f"max_fingers = {k!r}: expected 2 or 3 for second-order immobility",
+                                    kind="bad-max-fingers")
+        return k, None, True
     if kind == "force":
         m = as_mu(mu)
         if m is None:
@@ -547,10 +578,9 @@ def _job(kind: str, mu, max_fingers) -> tuple[int, tuple[int, int] | None]:
         if not isinstance(k, int) or not 2 <= k <= 3:
             raise InvalidGraspError(f"max_fingers = {k!r}: expected 2 or 3 for force closure",
                                     kind="bad-max-fingers")
-        return k, mu_to_core(m)
-    raise InvalidGraspError(
-        f"kind {kind!r}: expected 'form' or 'force' (second-order enumeration is being built)",
-        kind="bad-kind")
+        return k, mu_to_core(m), False
+    raise InvalidGraspError(f"kind {kind!r}: expected 'form', 'force' or 'second-order'",
+                            kind="bad-kind")
 
 
 def _fast(algorithm: str) -> bool:

@@ -331,8 +331,8 @@ def records_from_array(grasps, kind: str = "form", *, mu=None,
     margins : sequence of float, optional
         A margin per row (NaN for none), e.g. from ``Polygon.check_batch(margin=True)``.
     part : Polygon, optional
-        For a form-closure row flagged ``t_rounded``, take the exact witness from
-        :meth:`Polygon.witness` instead of the rounded ``t``.
+        For a row flagged ``t_rounded``, take the exact witness from
+        :meth:`Polygon.witness` (of the same kind) instead of the rounded ``t``.
 
     Examples
     --------
@@ -347,8 +347,8 @@ def records_from_array(grasps, kind: str = "form", *, mu=None,
         k = int(row["fingers"])
         names = [("v" if row["is_vertex"][i] else "e") + str(int(row["features"][i]))
                  for i in range(k)]
-        exact = (part.witness(names) if part is not None and kind == "form"
-                 and bool(row["t_rounded"]) else None)
+        exact = (part.witness(names, mu=mu if kind == "force" else None, kind=kind)
+                 if part is not None and bool(row["t_rounded"]) else None)
         fingers = tuple(exact) if exact else tuple(
             Finger(name) if name[0] == "v" else Finger(name, float(row["t"][i]))
             for i, name in enumerate(names))

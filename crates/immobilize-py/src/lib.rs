@@ -16,8 +16,9 @@ use immobilize::closure::{check_batch, check_grasp, BatchOptions, BatchResult, C
 /// Grasps per GIL-free stretch of a batch check.
 const BATCH_CHUNK: usize = 1 << 16;
 use immobilize::enumerate::{
-    count_force_polygon_progress, count_form_polygon_progress, enumerate_force_polygon_batched,
-    enumerate_form_polygon_batched, ForceOptions, FormGrasp, FormOptions,
+    count_force_polygon_progress, count_form_polygon_progress, count_second_order_polygon_progress,
+    enumerate_force_polygon_batched, enumerate_form_polygon_batched, enumerate_second_order_polygon_batched,
+    ForceOptions, FormGrasp, FormOptions, SecondOrderOptions,
 };
 use immobilize::io::{RecordFormat, RecordKind, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
@@ -274,15 +275,32 @@ impl Polygon {
 
     /// `features`: list of `("e", i)` / `("v", i)`. Returns `(admits, witness)` where the
     /// witness is a list of fingers `("e", i, num, den)` / `("v", i)` or None.
-    #[pyo3(signature = (features, mu=None))]
+    #[pyo3(signature = (features, mu=None, second_order=false))]
     fn form_closure_witness<'py>(
         &self,
         py: Python<'py>,
         features: &Bound<'py, PyAny>,
         mu: Option<(BigInt, BigInt)>,
+        second_order: bool,
     ) -> PyResult<(bool, Py<PyAny>)> {
         let fs = parse_features(features)?;
         immobilize::enumerate::validate_features(&self.inner, &fs).map_err(|e| grasp_error(py, &e, None))?;
+        if second_order {
+            if mu.is_some() {
+                return Err(PyValueError::new_err("second-order immobility is frictionless: no mu"));
+            }
+            let Some(admits) = immobilize::enumerate::admits_second_order(&self.inner, &fs) else {
+                return Err(PyValueError::new_err(
+                    "second-order witnesses are built for three distinct edges or a concave vertex and an edge",
+                ));
+            };
+            if !admits {
+                return Ok((false, py.None()));
+            }
+            let g = immobilize::enumerate::second_order_witness(&self.inner, &fs)
+                .ok_or_else(|| PyValueError::new_err("internal error: no witness for an admitted combination"))?;
+            return Ok((true, finger_list(py, &g.witness)?.into_any().unbind()));
+        }
         let mu = parse_mu(py, mu)?;
         if let Some(m) = &mu {
             immobilize::closure::validate_mu(m).map_err(|e| grasp_error(py, &e, None))?;
@@ -300,26 +318,13 @@ impl Polygon {
         let Some(w) = w else {
             return Err(PyValueError::new_err("internal error: no witness for an admitted combination"));
         };
-        let items = PyList::empty(py);
-        for f in &w {
-            match f {
-                Finger::Vertex { vertex } => items.append(("v", *vertex))?,
-                Finger::Edge { edge, t } => {
-                    let s = t.to_fraction_string();
-                    let (num, den) = s.split_once('/').unwrap_or((s.as_str(), "1"));
-                    let num: BigInt = num.parse().expect("integer");
-                    let den: BigInt = den.parse().expect("integer");
-                    items.append(("e", *edge, num, den))?
-                }
-            }
-        }
-        Ok((true, items.into_any().unbind()))
+        Ok((true, finger_list(py, &w)?.into_any().unbind()))
     }
 
     /// Every minimal (or, with `include_redundant`, every) form-closure combination of at
     /// most `max_fingers` fingers (force closure with friction `mu = (num, den)` when
     /// given), as flat arrays (see docs/binding-contract.md).
-    #[pyo3(signature = (include_redundant, max_fingers, batch_size, mu=None))]
+    #[pyo3(signature = (include_redundant, max_fingers, batch_size, mu=None, second_order=false))]
     fn iter_form(
         &self,
         py: Python<'_>,
@@ -327,8 +332,9 @@ impl Polygon {
         max_fingers: usize,
         batch_size: usize,
         mu: Option<(BigInt, BigInt)>,
+        second_order: bool,
     ) -> PyResult<FormBatches> {
-        let job = Job::new(py, mu, max_fingers, include_redundant, true, true)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true)?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Vec<FormGrasp>, String>>(2);
         let part = self.inner.clone();
         let batch_size = batch_size.max(1);
@@ -369,7 +375,8 @@ impl Polygon {
         Ok(FormBatches { rx: std::sync::Mutex::new(rx) })
     }
 
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true, mu=None))]
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true, mu=None, second_order=false))]
+    #[allow(clippy::too_many_arguments)]
     fn enumerate_form<'py>(
         &self,
         py: Python<'py>,
@@ -378,8 +385,9 @@ impl Polygon {
         witnesses: bool,
         fast_routines: bool,
         mu: Option<(BigInt, BigInt)>,
+        second_order: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let job = Job::new(py, mu, max_fingers, include_redundant, witnesses, fast_routines)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, witnesses, fast_routines)?;
         let mut rows: Vec<FormGrasp> = Vec::new();
         py.detach(|| {
             in_fork_safe_pool(|| {
@@ -399,7 +407,8 @@ impl Polygon {
 
     /// Counts of form-closure (with `mu`: force-closure) combinations per combination
     /// type (no witnesses built).
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true, progress=None, mu=None))]
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true, progress=None, mu=None, second_order=false))]
+    #[allow(clippy::too_many_arguments)]
     fn count_form<'py>(
         &self,
         py: Python<'py>,
@@ -408,8 +417,9 @@ impl Polygon {
         fast_routines: bool,
         progress: Option<Py<PyAny>>,
         mu: Option<(BigInt, BigInt)>,
+        second_order: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let job = Job::new(py, mu, max_fingers, include_redundant, false, fast_routines)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, false, fast_routines)?;
         let counts = py
             .detach(|| in_fork_safe_pool(|| job.count(&self.inner, |done, total| report(&progress, done, total))))
             .map_err(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))?;
@@ -423,7 +433,7 @@ impl Polygon {
     /// Streams form-closure records to `path` (standard output when None) in `format`
     /// (`"jsonl"` or `"csv"`). `progress(done, total)` is called between chunks with the
     /// number of candidates decided; Ctrl-C stops the run. Returns the records written.
-    #[pyo3(signature = (path, format="jsonl", include_redundant=false, max_fingers=4, progress=None, mu=None, append=false))]
+    #[pyo3(signature = (path, format="jsonl", include_redundant=false, max_fingers=4, progress=None, mu=None, append=false, second_order=false))]
     #[allow(clippy::too_many_arguments)]
     fn write_form(
         &self,
@@ -435,8 +445,9 @@ impl Polygon {
         progress: Option<Py<PyAny>>,
         mu: Option<(BigInt, BigInt)>,
         append: bool,
+        second_order: bool,
     ) -> PyResult<u64> {
-        let job = Job::new(py, mu, max_fingers, include_redundant, true, true)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true)?;
         let fmt = RecordFormat::parse(format)
             .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))?;
         let sink: Box<dyn std::io::Write + Send> = match &path {
@@ -492,18 +503,33 @@ impl Polygon {
 enum Job {
     Form(FormOptions),
     Force(ForceOptions),
+    SecondOrder(SecondOrderOptions),
 }
 
 impl Job {
     /// Force closure when `mu` is given (validated: `mu >= 0`), else form closure.
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         mu: Option<(BigInt, BigInt)>,
+        second_order: bool,
         max_fingers: usize,
         include_redundant: bool,
         witnesses: bool,
         fast_routines: bool,
     ) -> PyResult<Job> {
+        if second_order {
+            if mu.is_some() {
+                return Err(PyValueError::new_err("second-order immobility is frictionless: no mu"));
+            }
+            if !(2..=3).contains(&max_fingers) {
+                return Err(PyValueError::new_err(format!(
+                    "max_fingers = {max_fingers}: expected 2 or 3 for second-order immobility"
+                )));
+            }
+            let _ = include_redundant; // every enumerated second-order combination is minimal
+            return Ok(Job::SecondOrder(SecondOrderOptions { max_fingers, witnesses, fast_routines }));
+        }
         Ok(match parse_mu(py, mu)? {
             None => {
                 Job::Form(FormOptions { max_fingers, include_redundant, witnesses, fast_routines, bit_tables: true })
@@ -519,6 +545,7 @@ impl Job {
         match self {
             Job::Form(_) => RecordKind::Form,
             Job::Force(o) => RecordKind::Force { mu: o.mu.clone() },
+            Job::SecondOrder(_) => RecordKind::SecondOrder,
         }
     }
 
@@ -531,6 +558,7 @@ impl Job {
         match self {
             Job::Form(o) => enumerate_form_polygon_batched(part, *o, emit_batch, progress),
             Job::Force(o) => enumerate_force_polygon_batched(part, o, emit_batch, progress),
+            Job::SecondOrder(o) => enumerate_second_order_polygon_batched(part, *o, emit_batch, progress),
         }
     }
 
@@ -542,8 +570,27 @@ impl Job {
         match self {
             Job::Form(o) => count_form_polygon_progress(part, *o, progress),
             Job::Force(o) => count_force_polygon_progress(part, o, progress),
+            Job::SecondOrder(o) => count_second_order_polygon_progress(part, *o, progress),
         }
     }
+}
+
+/// Fingers as `("v", i)` / `("e", i, num, den)` tuples.
+fn finger_list<'py>(py: Python<'py>, w: &[Finger]) -> PyResult<Bound<'py, PyList>> {
+    let items = PyList::empty(py);
+    for f in w {
+        match f {
+            Finger::Vertex { vertex } => items.append(("v", *vertex))?,
+            Finger::Edge { edge, t } => {
+                let s = t.to_fraction_string();
+                let (num, den) = s.split_once('/').unwrap_or((s.as_str(), "1"));
+                let num: BigInt = num.parse().expect("integer");
+                let den: BigInt = den.parse().expect("integer");
+                items.append(("e", *edge, num, den))?
+            }
+        }
+    }
+    Ok(items)
 }
 
 /// A progress report from the engine: `false` (stop) on Ctrl-C or when the callback
@@ -569,7 +616,20 @@ fn grasp_columns<'py>(py: Python<'py>, rows: &[FormGrasp]) -> PyResult<Bound<'py
     let mut fingers = vec![0u8; g];
     let mut redundant = vec![false; g];
     let mut rounded = vec![false; g];
+    let second = rows.first().is_some_and(|r| r.meet.is_some());
+    let (mut meet, mut area, mut radius, mut clearance) = if second {
+        (vec![f64::NAN; g * 2], vec![f64::NAN; g], vec![f64::NAN; g], vec![f64::NAN; g])
+    } else {
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new())
+    };
     for (r, row) in rows.iter().enumerate() {
+        if let (true, Some(m)) = (second, &row.meet) {
+            meet[2 * r] = m.point[0];
+            meet[2 * r + 1] = m.point[1];
+            area[r] = m.area;
+            radius[r] = m.radius;
+            clearance[r] = m.clearance;
+        }
         fingers[r] = row.features.len() as u8;
         redundant[r] = row.redundant;
         for (j, f) in row.features.iter().enumerate() {
@@ -597,6 +657,12 @@ fn grasp_columns<'py>(py: Python<'py>, rows: &[FormGrasp]) -> PyResult<Bound<'py
     d.set_item("fingers", fingers.into_pyarray(py))?;
     d.set_item("redundant", redundant.into_pyarray(py))?;
     d.set_item("t_rounded", rounded.into_pyarray(py))?;
+    if second {
+        d.set_item("meet", meet.into_pyarray(py).reshape([g, 2])?)?;
+        d.set_item("region_area", area.into_pyarray(py))?;
+        d.set_item("region_radius", radius.into_pyarray(py))?;
+        d.set_item("clearance", clearance.into_pyarray(py))?;
+    }
     Ok(d)
 }
 
