@@ -1,0 +1,756 @@
+"""The second-order enumerator ``Polygon.enumerate("second-order")`` against the
+brute-force reference ``reference/enumerate_second_order.py``, and its properties.
+
+* Set equality per combination type ("3e": edge triples of Lemma 6.1, "1v+1e": concave
+  vertex and edge pairs of Lemma 6.5) with the reference on the shared population of
+  ``reference/polygons.py`` (random and adversarial parts, the archive parts of at most
+  ``MAX_N`` edges) plus extra random stars, integer stars, saw combs, triangles, regular
+  polygons, slits, parallel-edge families, collinear runs, 1e9 offsets, 1e-9 scales and
+  clockwise copies.
+* Every row's exact witness (``Polygon.witness(..., kind="second-order")``) is
+  second-order immobile and not in form closure by the exact check ``Polygon.check``;
+  the row's meet point, region and clearance are consistent with it: the normals of the
+  fingers pass through ``meet`` (a pair's meet is its vertex, exactly), the radius is the
+  distance to the nearest slab line, the area is the exact area of the slab region.
+* Combination types other than the reference's two (the engine may report more, e.g.
+  "2v" or "1v+2e") are not compared with the reference; a sample of their rows is
+  checked second-order immobile, and they take part in the count, loop, invariance and
+  CLI tests.
+* CSU: every polygon without (exactly) parallel edges has an edge triple.
+* Counts and feature sets are invariant under exact rigid motions, mirroring, cyclic
+  re-indexing and reversal of the vertex list, and power-of-two scaling.
+* ``count`` agrees with ``enumerate``, and the brute-force engine loop with both.
+* The CLI: JSONL records, CSV header, ``--count``, ``check`` of the records' exact
+  witnesses, and the usage errors of ``--mu`` and ``--max-fingers 4``.
+
+The reference and engine results are cached for the session (``reference_result``,
+``engine_result``).
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import io
+import itertools
+import json
+import math
+import random
+import subprocess
+import sys
+from collections import Counter
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from immobilize import Polygon  # noqa: E402
+
+from reference.enumerate_second_order import (  # noqa: E402
+    TYPES,
+    SecondOrderReference,
+    canonical,
+    combination_type,
+)
+from test_second_order_reference_selftest import HAND_PARTS  # noqa: E402
+from reference.polygons import (  # noqa: E402
+    collinear_run,
+    comb,
+    is_simple,
+    parallel,
+    polygon,
+    population,
+    regular,
+    scale,
+    slit,
+    star,
+    star_int,
+    translate,
+    triangle,
+)
+
+ROOT = Path(__file__).resolve().parent.parent
+CLI = [sys.executable, "-m", "immobilize.cli"]
+MAX_N = 64  # the reference is cubic in pure Python: larger archive parts are skipped
+MIN_COMPARED = 100
+MIN_NONEMPTY = 40
+
+
+# ------------------------------------------------------------------------------------
+# the population and the session cache
+# ------------------------------------------------------------------------------------
+
+def _extra_parts():
+    rng = random.Random(0x50D)
+    out = []
+
+    def add(name, P):
+        out.append((name, P))
+
+    for k in range(12):
+        P = polygon(lambda r: star(r, n=r.randint(5, 30)), rng.randrange(2 ** 32))
+        add(f"x-star-{k}", P[::-1] if k % 3 == 1 else P)
+    for k in range(8):
+        P = polygon(lambda r: star_int(r, n=r.randint(4, 16)), rng.randrange(2 ** 32))
+        add(f"x-star-int-{k}", P[::-1] if k % 3 == 1 else P)
+    for k in range(6):
+        P = polygon(lambda r: comb(r, teeth=r.randint(2, 8), saw=True), rng.randrange(2 ** 32))
+        add(f"x-saw-{k}", P[::-1] if k % 2 else P)
+    for k in range(6):
+        P = polygon(triangle, rng.randrange(2 ** 32))
+        add(f"x-triangle-{k}", P[::-1] if k % 2 else P)
+    for n in (5, 7, 9, 10, 11):
+        add(f"x-regular-{n}", regular(n, r=3.0, phase=0.1 * n))
+    add("x-regular-7-cw", regular(7)[::-1])
+    for k in range(3):
+        add(f"x-slit-{k}", polygon(slit, rng.randrange(2 ** 32)))
+    for k in range(6):
+        P = polygon(parallel, rng.randrange(2 ** 32))
+        add(f"x-parallel-{k}", P[::-1] if k % 2 else P)
+    for k in range(4):
+        add(f"x-collinear-{k}", polygon(collinear_run, rng.randrange(2 ** 32)))
+    for k in range(3):
+        base = polygon(lambda r: star(r, n=r.randint(5, 14)), rng.randrange(2 ** 32))
+        add(f"x-offset-1e9-{k}", translate(base, 1e9 + 0.5, -(1e9 + 0.5)))
+        add(f"x-scale-1e-9-{k}", scale(base, 1e-9))
+        add(f"x-star-cw-{k}", base[::-1])
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def _population_tuple():
+    pop = [(name, P) for name, P in population() if len(P) <= MAX_N]
+    pop += [(name, P) for name, P in _extra_parts() if len(P) <= MAX_N and is_simple(P)]
+    # the hand-made parts of the self-test (touching slabs, concurrent lines), also
+    # clockwise and turned a quarter
+    for name, P in HAND_PARTS:
+        pop += [(name, P), (f"{name}-cw", P[::-1]), (f"{name}-turned", [(-y, x) for x, y in P])]
+    names = [name for name, _ in pop]
+    assert len(set(names)) == len(names), Counter(names).most_common(3)
+    return tuple((name, tuple(P)) for name, P in pop)
+
+
+POPULATION = [(name, list(P)) for name, P in _population_tuple()]
+NAMES = [name for name, _ in POPULATION]
+PARTS = dict(POPULATION)
+
+
+@functools.lru_cache(maxsize=None)
+def reference_result(name):
+    return SecondOrderReference(PARTS[name]).result()
+
+
+# ------------------------------------------------------------------------------------
+# reading the engine's answer
+# ------------------------------------------------------------------------------------
+
+def _engine_sets(rows, label=""):
+    """{type: set of canonical name tuples} of an enumerate array, checking its rows.
+
+    Always has the reference's types ("3e", "1v+1e"); any other combination type the
+    engine reports gets its own key (it is then compared by the properties below, not
+    with the reference)."""
+    out = {t: set() for t in TYPES}
+    for row in rows:
+        names = Polygon.feature_names(row)
+        ms = tuple(names)
+        assert ms == canonical(names), f"{label}: not in canonical order: {names}"
+        assert int(row["fingers"]) == len(ms) in (2, 3), (label, names)
+        assert not bool(row["redundant"]), (label, names)
+        kind = combination_type(ms)
+        if kind == "3e":
+            assert len(set(ms)) == 3, (label, names)
+        assert ms not in out.setdefault(kind, set()), f"{label}: listed twice: {names}"
+        out[kind].add(ms)
+    return out
+
+
+def _engine(P, **kw):
+    part = Polygon(P)
+    rows = part.enumerate("second-order", **kw)
+    return part, rows, _engine_sets(rows)
+
+
+@functools.lru_cache(maxsize=None)
+def engine_result(name):
+    """``_engine`` of a population part, cached for the session."""
+    part, rows, sets = _engine(PARTS[name])
+    rows.flags.writeable = False
+    return part, rows, sets
+
+
+def _counts(sets):
+    return {k: len(v) for k, v in sets.items() if v}
+
+
+def _diff(label, want, got):
+    for kind in TYPES:
+        missing = sorted(want[kind] - got[kind])
+        extra = sorted(got[kind] - want[kind])
+        assert not missing and not extra, (
+            f"{label} {kind}: missing {len(missing)} {missing[:6]}, "
+            f"extra {len(extra)} {extra[:6]}")
+
+
+# ------------------------------------------------------------------------------------
+# against the reference
+# ------------------------------------------------------------------------------------
+
+def test_the_comparison_is_large_and_varied():
+    assert len(POPULATION) >= MIN_COMPARED, len(POPULATION)
+    nonempty = sum(1 for name in NAMES if any(reference_result(name).values()))
+    assert nonempty >= MIN_NONEMPTY, nonempty
+    types = Counter()
+    for name in NAMES:
+        for kind, s in reference_result(name).items():
+            types[kind] += len(s)
+    assert types["3e"] > 1000 and types["1v+1e"] > 100, types
+    cw = sum(1 for name in NAMES if not SecondOrderReference(PARTS[name]).ccw)
+    with_pairs = sum(1 for name in NAMES if reference_result(name)["1v+1e"])
+    assert cw >= 25 and with_pairs >= 15, (cw, with_pairs)
+    families = {"star", "star_int", "comb", "slit", "parallel", "collinear_run",
+                "triangle", "offset-1e9", "scale-1e-9", "x-saw", "x-regular", "archive"}
+    for fam in families:
+        assert any(name.startswith(fam) or name.startswith(f"x-{fam}")
+                   for name in NAMES), fam
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_engine_matches_reference(name):
+    _, _, got = engine_result(name)
+    _diff(name, reference_result(name), got)
+
+
+# ------------------------------------------------------------------------------------
+# witnesses and the row fields
+# ------------------------------------------------------------------------------------
+
+def _diameter(P):
+    return max(math.dist(p, q) for p, q in itertools.combinations(P, 2))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_witness_passes_the_exact_check(name):
+    P = PARTS[name]
+    part, rows, _ = engine_result(name)
+    F = [(Fraction(x), Fraction(y)) for x, y in P]
+    n = len(P)
+    diam = _diameter(P)
+    scale_p = max(max(abs(x), abs(y)) for x, y in P)
+    bad = []
+    checked = 0
+    # every row of the reference's types; of any other type at most about 60 per part
+    others = [r for r in rows if combination_type(Polygon.feature_names(r)) not in TYPES]
+    step = max(1, len(others) // 60)
+    sample = {id(r) for r in others[::step]}
+    for row in rows:
+        names = Polygon.feature_names(row)
+        if combination_type(names) not in TYPES and id(row) not in sample:
+            continue
+        w = part.witness(names, kind="second-order")
+        assert w is not None, (name, names)
+        assert [f.feature for f in w] == names, (name, names, w)
+        res = part.check(w)
+        # fewer than four wrenches (an edge finger gives one, a vertex finger two) can
+        # never be in form closure: true for every "3e" and "1v+1e" witness
+        wrenches = sum(2 if f[0] == "v" else 1 for f in names)
+        if not res.second_order or (wrenches < 4 and res.form_closure):
+            bad.append((names, [str(f) for f in w], res))
+            continue
+        if combination_type(names) not in TYPES:
+            continue  # the meet fields below are specified for the reference's types
+        checked += 1
+        meet = (float(row["meet"][0]), float(row["meet"][1]))
+        assert math.isfinite(meet[0]) and math.isfinite(meet[1]), (name, names)
+        # Not asserted: meet within the bounding box grown by the diameter. The engine
+        # takes the meeting point of largest clearance, for a triangle the circumcentre
+        # (every finger at t = 1/2), which for obtuse triangles lies far outside: for
+        # (0,0), (1,0), (-3,1/2) at y = 18.46, for the sliver (0,0), (1,0), (1/2,2^-30)
+        # at y = -2^27. It is still the right point: the normal of every edge finger
+        # passes through it (checked below), which pins it down exactly.
+        tol = 1e-9 * diam + 8 * math.ulp(max(scale_p, abs(meet[0]), abs(meet[1])))
+        area, radius = float(row["region_area"]), float(row["region_radius"])
+        clearance = float(row["clearance"])
+        assert area >= 0 and radius >= 0 and clearance > 0, (name, names, area, radius)
+        clear_want = math.inf
+        for j, f in enumerate(w):
+            if f.feature[0] == "v":
+                v = int(f.feature[1:])
+                assert bool(row["is_vertex"][j]) and math.isnan(row["t"][j])
+                # the vertex finger's two normals meet only at the vertex (exact
+                # equality: test_pair_meet_is_the_vertex_exactly)
+                assert math.dist(meet, P[v]) <= tol, (name, names, meet, P[v])
+                continue
+            e = int(f.feature[1:])
+            t = Fraction(f.t)
+            assert 0 < t < 1, (name, names, t)
+            if not bool(row["t_rounded"]):
+                assert Fraction(float(row["t"][j])) == t, (name, names, row["t"][j], t)
+            else:
+                assert abs(float(row["t"][j]) - float(t)) <= 1e-12, (name, names)
+            # the normal at the finger passes through the meet point
+            (ax, ay), (bx, by) = F[e], F[(e + 1) % n]
+            dx, dy = bx - ax, by - ay
+            length = math.hypot(float(dx), float(dy))
+            mx, my = Fraction(meet[0]), Fraction(meet[1])
+            proj = ((mx - ax) * dx + (my - ay) * dy) / (dx * dx + dy * dy)
+            assert abs(float(proj - t)) * length <= tol, (name, names, float(proj), float(t))
+            clear_want = min(clear_want, float(min(t, 1 - t)) * length)
+        assert math.isclose(clearance, clear_want, rel_tol=1e-9, abs_tol=tol), (
+            name, names, clearance, clear_want)
+    assert not bad, f"{name}: {len(bad)} witnesses fail the exact check, e.g. {bad[:3]}"
+    assert checked == sum(len(reference_result(name)[k]) for k in TYPES)
+
+
+# ------------------------------------------------------------------------------------
+# the region of meeting points
+# ------------------------------------------------------------------------------------
+#
+# For a triple the possible meeting points are the common region of the three open
+# slabs (every point of it is the meeting point of a witness: the feet of its
+# perpendiculars; ``test_concurrent_placements_agree_with_the_exact_check`` in the
+# self-test), an open convex polygon. The largest disc around ``meet`` inside it has as
+# radius the distance from ``meet`` to the nearest of the six slab lines, which is the
+# distance of the nearest foot from an end of its edge: the clearance. For a pair the
+# region is the vertex alone (area and radius 0).
+
+def _slab_rows(P, edges):
+    F = [(Fraction(x), Fraction(y)) for x, y in P]
+    n = len(F)
+    rows = []
+    for e in edges:
+        a, b = F[e], F[(e + 1) % n]
+        d = (b[0] - a[0], b[1] - a[1])
+        rows.append((-d[0], -d[1], -(a[0] * d[0] + a[1] * d[1]), d))
+        rows.append((d[0], d[1], b[0] * d[0] + b[1] * d[1], d))
+    return rows
+
+
+def _exact_region_area(P, edges) -> Fraction:
+    """Exact area of the closed common region of the slabs: the convex hull of the
+    intersections of two slab lines that satisfy every slab inequality (with <=)."""
+    rows = _slab_rows(P, edges)
+    corners = set()
+    for (a1, b1, c1, _), (a2, b2, c2, _) in itertools.combinations(rows, 2):
+        det = a1 * b2 - a2 * b1
+        if det:
+            p = ((c1 * b2 - c2 * b1) / det, (a1 * c2 - a2 * c1) / det)
+            if all(a * p[0] + b * p[1] <= c for a, b, c, _ in rows):
+                corners.add(p)
+    pts = sorted(corners)
+    if len(pts) < 3:
+        return Fraction(0)
+
+    def turn(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    hull = []
+    for seq in (pts, pts[::-1]):  # monotone chain, exact
+        chain = []
+        for p in seq:
+            while len(chain) >= 2 and turn(chain[-2], chain[-1], p) <= 0:
+                chain.pop()
+            chain.append(p)
+        hull += chain[:-1]
+    m = len(hull)
+    return sum(hull[i][0] * hull[(i + 1) % m][1] - hull[i][1] * hull[(i + 1) % m][0]
+               for i in range(m)) / 2
+
+
+def _radius_at(P, edges, meet) -> float:
+    """Distance from the (exact value of the double) meet point to the nearest slab line."""
+    m = (Fraction(meet[0]), Fraction(meet[1]))
+    best = min((c - a * m[0] - b * m[1]) ** 2 / (d[0] ** 2 + d[1] ** 2)
+               for a, b, c, d in _slab_rows(P, edges))
+    return math.sqrt(best)
+
+
+def _region_rows(max_rows_per_part=40):
+    """(name, P, names, row) for every pair and for at most ``max_rows_per_part`` triples
+    of each part (evenly spread)."""
+    out = []
+    for name in NAMES:
+        P = PARTS[name]
+        rows = engine_result(name)[1]
+        kinds = [combination_type(Polygon.feature_names(r)) for r in rows]
+        triples = [r for r, k in zip(rows, kinds) if k == "3e"]
+        pairs = [r for r, k in zip(rows, kinds) if k == "1v+1e"]
+        step = max(1, len(triples) // max(1, max_rows_per_part))
+        for r in (list(triples[::step]) if max_rows_per_part else []) + pairs:
+            out.append((name, P, Polygon.feature_names(r), r))
+    return out
+
+
+def test_pair_meet_is_the_vertex_exactly():
+    """The normals of a vertex-edge pair meet at the vertex, a double: ``meet`` is that
+    double, not a rounding of it. (The engine build of 2026-12-13 13:16 reports some
+    pair meets one ulp off, e.g. star-33 (e11, v3): meet x -0.05775510527459107 for the
+    vertex's -0.05775510527459108; the build before gave the vertex exactly.)"""
+    bad, checked = [], 0
+    for name, P, names, row in _region_rows(max_rows_per_part=0):
+        if len(names) != 2:
+            continue
+        v = int(names[1][1:])
+        meet = (float(row["meet"][0]), float(row["meet"][1]))
+        checked += 1
+        if meet != tuple(P[v]):
+            bad.append((name, names, meet, tuple(P[v])))
+    assert checked > 200, checked
+    assert not bad, (f"{len(bad)} of {checked} pairs, parts {sorted({b[0] for b in bad})}, "
+                     f"e.g. {bad[:3]}")
+
+
+def test_region_radius_is_the_distance_to_the_nearest_slab_line():
+    """A triple's ``region_radius`` is the distance from ``meet`` to the nearest slab
+    line (never 0: the region is open) and equals the row's clearance; a pair's region is
+    the vertex (radius and area 0). (Regression guard: an engine build of 2026-12-13
+    reported radius 0 at the 1e9 offsets, e.g. offset-1e9-5 triple e0 e4 e6, whose
+    meet is 0.2667 from the nearest slab line, and 2.26047e-10 on scale-1e-9-0 triple
+    e3 e5 e8 for a true 2.25965e-10.)"""
+    bad, checked = [], 0
+    for name, P, names, row in _region_rows():
+        meet = (float(row["meet"][0]), float(row["meet"][1]))
+        radius = float(row["region_radius"])
+        checked += 1
+        if len(names) == 2:
+            if radius != 0 or float(row["region_area"]) != 0:
+                bad.append((name, names, "pair region", radius, float(row["region_area"])))
+            continue
+        edges = [int(f[1:]) for f in names]
+        want = _radius_at(P, edges, meet)
+        tol = 1e-9 * want + 8 * math.ulp(max(abs(meet[0]), abs(meet[1]), 1.0))
+        if not (radius > 0 and abs(radius - want) <= tol
+                and math.isclose(radius, float(row["clearance"]), rel_tol=1e-6, abs_tol=tol)):
+            bad.append((name, names, radius, want, float(row["clearance"])))
+    assert checked > 2000, checked
+    assert not bad, (f"{len(bad)} of {checked} rows, parts {sorted({b[0] for b in bad})}, "
+                     f"e.g. {bad[:4]}")
+
+
+def test_region_area_is_the_exact_area_of_the_slab_intersection():
+    """KNOWN ENGINE BUG (kept failing on purpose): ``region_area`` is wrong when two
+    edges of the triple are nearly parallel and at large offsets. Hand-checkable:
+    the float square ``regular(4)`` (vertices (1,0), (6.1e-17,1), (-1,1.2e-16),
+    (-1.8e-16,-1)), triple e0 e2 e3: the region is the square of side sqrt 2 where the
+    strip of e3 crosses the (nearly identical) strips of e0 and e2, area 2; the engine
+    says 2.25. ``regular(8)``, e0 e4 e6: the strips of e0 and e4 nearly coincide and
+    cross the strip of e6 at a right angle, area (2 sin 22.5 deg)^2 = 0.5858; the engine
+    says 0.625 (e1 e5 e6 and e1 e5 e7: 0.0 for exact 0.8284 and 0.5858). At the 1e9
+    offsets it is 0.0 or 64.0 for regions of area 0.002 to 0.2."""
+    bad, checked = [], 0
+    for name, P, names, row in _region_rows(max_rows_per_part=15):
+        if len(names) == 2:
+            continue
+        area = float(row["region_area"])
+        want = float(_exact_region_area(P, [int(f[1:]) for f in names]))
+        checked += 1
+        if not math.isclose(area, want, rel_tol=1e-6):
+            bad.append((name, names, area, want))
+    assert checked > 1000, checked
+    assert not bad, (f"{len(bad)} of {checked} rows, parts {sorted({b[0] for b in bad})}, "
+                     f"e.g. {bad[:4]}")
+
+
+def test_most_parts_have_rows_to_check():
+    rows = sum(len(engine_result(name)[1]) for name in NAMES)
+    assert rows > 2000, rows
+
+
+# ------------------------------------------------------------------------------------
+# the CSU theorem
+# ------------------------------------------------------------------------------------
+
+def _has_parallel_edges(P) -> bool:
+    F = [(Fraction(x), Fraction(y)) for x, y in P]
+    n = len(F)
+    d = [(F[(i + 1) % n][0] - F[i][0], F[(i + 1) % n][1] - F[i][1]) for i in range(n)]
+    return any(a[0] * b[1] - a[1] * b[0] == 0 for a, b in itertools.combinations(d, 2))
+
+
+def test_every_polygon_without_parallel_edges_has_an_edge_triple():
+    rng = random.Random(0xC5)
+    candidates = []
+    for k in range(60):
+        candidates.append(polygon(lambda r: star(r, n=r.randint(3, 40)), rng.randrange(2 ** 32)))
+    for k in range(30):
+        candidates.append(polygon(lambda r: star_int(r, n=r.randint(3, 16)),
+                                  rng.randrange(2 ** 32)))
+    for k in range(10):
+        candidates.append(polygon(triangle, rng.randrange(2 ** 32)))
+    candidates += [regular(n, r=2.0, phase=0.3) for n in (3, 5, 7, 9, 13)]
+    candidates += [P for _, P in POPULATION]
+    tested = concave = by_reference = 0
+    failures = []
+    for k, P in enumerate(candidates):
+        if k % 3 == 1:
+            P = P[::-1]
+        if _has_parallel_edges(P):
+            continue
+        tested += 1
+        part = Polygon(P)
+        concave += len(part.concave_vertices) > 0
+        counts = part.count("second-order")["second-order"]
+        if not counts.get("3e"):
+            failures.append(("engine", P))
+        if len(P) <= 24:  # the theorem holds for the reference too
+            by_reference += 1
+            if not SecondOrderReference(P).triples():
+                failures.append(("reference", P))
+    assert not failures, (f"{len(failures)} parts without parallel edges and without a "
+                          f"triple: {failures[:2]}")
+    assert tested >= 50 and concave >= 20 and by_reference >= 40, (tested, concave, by_reference)
+
+
+# ------------------------------------------------------------------------------------
+# invariance
+# ------------------------------------------------------------------------------------
+
+def _exact_map(P, f):
+    """f applied to every vertex, or None when some image coordinate is not exact."""
+    out = []
+    for x, y in P:
+        X, Y, exact = f(x, y)
+        if Fraction(X) != exact[0] or Fraction(Y) != exact[1]:
+            return None
+        out.append((float(X), float(Y)))
+    return out
+
+
+def _translate(dx, dy):
+    def f(x, y):
+        return x + dx, y + dy, (Fraction(x) + Fraction(dx), Fraction(y) + Fraction(dy))
+    return f
+
+
+def _scale(s):
+    def f(x, y):
+        return x * s, y * s, (Fraction(x) * Fraction(s), Fraction(y) * Fraction(s))
+    return f
+
+
+def _quarter_turn(x, y):
+    return -y, x, (-Fraction(y), Fraction(x))
+
+
+def _mirror(x, y):
+    return x, -y, (Fraction(x), -Fraction(y))
+
+
+def _remap(sets, edge, vertex):
+    return {k: {canonical(f"e{edge(int(f[1:]))}" if f[0] == "e" else f"v{vertex(int(f[1:]))}"
+                          for f in m) for m in v}
+            for k, v in sets.items()}
+
+
+def _endpoints(P, i):
+    n = len(P)
+    return {tuple(P[i]), tuple(P[(i + 1) % n])}
+
+
+INVARIANCE_NAMES = [name for name in NAMES[::3] if len(PARTS[name]) <= 40]
+
+
+def test_invariance_population_is_large():
+    assert len(INVARIANCE_NAMES) >= 30, len(INVARIANCE_NAMES)
+    assert sum(1 for nm in INVARIANCE_NAMES if any(reference_result(nm).values())) >= 15
+
+
+@pytest.mark.parametrize("name", INVARIANCE_NAMES)
+def test_invariance_under_exact_motions_and_reindexing(name):
+    P = PARTS[name]
+    n = len(P)
+    base_part, _, base = engine_result(name)
+    base_counts = base_part.count("second-order")
+    assert base_counts == {"second-order": _counts(base)}
+    ident = (lambda i: i)
+    cases = []
+    for label, f in [("quarter-turn", _quarter_turn), ("mirror-y", _mirror),
+                     ("half-turn", lambda x, y: (-x, -y, (-Fraction(x), -Fraction(y)))),
+                     ("scale-2^-20", _scale(2.0 ** -20)), ("scale-2^7", _scale(2.0 ** 7)),
+                     ("translate", _translate(1024.5, -3.25)),
+                     ("translate-small", _translate(0.125, 0.5))]:
+        Q = _exact_map(P, f)
+        if Q is None:
+            assert label.startswith("translate"), (name, label)
+            continue
+        cases.append((label, Q, ident, ident))
+    # reversal: edge i of the reversed list is edge n - 2 - i of P, vertex i is n - 1 - i
+    R = P[::-1]
+    for i in range(n):
+        assert _endpoints(R, i) == _endpoints(P, (n - 2 - i) % n)
+        assert tuple(R[i]) == tuple(P[n - 1 - i])
+    cases.append(("reverse", R, lambda i: (n - 2 - i) % n, lambda i: n - 1 - i))
+    M = _exact_map(P, _mirror)[::-1]  # mirror and reverse: the orientation is restored
+    cases.append(("mirror+reverse", M, lambda i: (n - 2 - i) % n, lambda i: n - 1 - i))
+    for s in sorted({1, n // 2, n - 1} - {0, n}):
+        S = P[s:] + P[:s]
+        for i in range(n):
+            assert _endpoints(S, i) == _endpoints(P, (i + s) % n)
+        cases.append((f"shift-{s}", S, (lambda i, s=s: (i + s) % n), (lambda i, s=s: (i + s) % n)))
+    for label, Q, edge, vertex in cases:
+        part_q, _, got = _engine(Q)
+        assert _remap(got, edge, vertex) == base, (name, label)
+        assert part_q.count("second-order") == base_counts, (name, label)
+
+
+# ------------------------------------------------------------------------------------
+# count, loop, max_fingers
+# ------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", [nm for nm in NAMES[::2] if len(PARTS[nm]) <= 30])
+def test_count_matches_enumerate_and_the_loop(name):
+    P = PARTS[name]
+    part, _, got = engine_result(name)
+    want = {"second-order": _counts(got)}
+    assert part.count("second-order") == want
+    assert part.count("second-order", algorithm="loop") == want
+    loop = _engine_sets(part.enumerate("second-order", algorithm="loop"), name)
+    assert loop == got
+    pairs_only = _engine_sets(part.enumerate("second-order", max_fingers=2), name)
+    assert pairs_only == {k: {m for m in v if len(m) == 2} for k, v in got.items()
+                          if k in TYPES or any(len(m) == 2 for m in v)}
+    assert part.count("second-order", max_fingers=2) == \
+        {"second-order": _counts(pairs_only)}
+
+
+# ------------------------------------------------------------------------------------
+# the CLI
+# ------------------------------------------------------------------------------------
+
+def _run(*args):
+    return subprocess.run(CLI + [str(a) for a in args], capture_output=True, text=True,
+                          cwd=ROOT)
+
+
+@functools.lru_cache(maxsize=None)
+def _cli_star():
+    """A random star with both combination types (the first one of a seeded stream)."""
+    rng = random.Random(0x57A)
+    for _ in range(200):
+        P = polygon(lambda r: star(r, n=r.randint(7, 12)), rng.randrange(2 ** 32))
+        sets = _engine_sets(Polygon(P).enumerate("second-order"))
+        if len(sets["3e"]) >= 3 and sets["1v+1e"]:
+            return tuple(P)
+    raise AssertionError("no star with both types")
+
+
+@pytest.fixture
+def star_part(tmp_path):
+    P = [list(p) for p in _cli_star()]
+    path = tmp_path / "star.json"
+    path.write_text(json.dumps({"type": "polygon", "vertices": P}))
+    return path, Polygon(P)
+
+
+RECORD_FIELDS = {"kind", "features", "fingers", "redundant", "witness", "meet",
+                 "meet_region", "clearance"}
+
+
+def _record_fingers(rec):
+    out = []
+    for w in rec["witness"]:
+        if w["feature"][0] == "v":
+            assert "t" not in w
+            out.append(w["feature"])
+        else:
+            out.append(f"{w['feature']}:{w.get('t_exact', repr(w['t']))}")
+    return out
+
+
+def _same(a, b):
+    """Equal lists of doubles (NaN equal to NaN)."""
+    a = [float(x) for x in a]
+    b = [float(x) for x in b]
+    return len(a) == len(b) and all(x == y or (math.isnan(x) and math.isnan(y))
+                                    for x, y in zip(a, b))
+
+
+def test_cli_records_csv_and_count(star_part, tmp_path):
+    path, part = star_part
+    rows = part.enumerate("second-order")
+    r = _run("enumerate", path, "--kind", "second-order")
+    assert r.returncode == 0, r.stderr
+    records = [json.loads(line) for line in r.stdout.splitlines()]
+    assert len(records) == len(rows) > 0
+    kinds = Counter()
+    for rec, row in zip(records, rows):
+        assert RECORD_FIELDS <= set(rec), rec
+        assert rec["kind"] == "second-order"
+        names = Polygon.feature_names(row)
+        assert rec["features"] == names
+        assert rec["fingers"] == len(names) and rec["redundant"] is False
+        assert [w["feature"] for w in rec["witness"]] == names
+        assert _same(rec["meet"], [row["meet"][0], row["meet"][1]])
+        assert set(rec["meet_region"]) == {"area", "radius"}
+        assert _same([rec["meet_region"]["area"], rec["meet_region"]["radius"],
+                      rec["clearance"]],
+                     [row["region_area"], row["region_radius"], row["clearance"]])
+        res = part.check(_record_fingers(rec))
+        assert res.second_order, (rec, res)
+        kind = combination_type(names)
+        if kind in TYPES:
+            # the record's witness is the exact witness of Polygon.witness
+            exact = part.witness(names, kind="second-order")
+            for w, f in zip(rec["witness"], exact):
+                if "t" in w:
+                    t = Fraction(w["t_exact"]) if "t_exact" in w else Fraction(w["t"])
+                    assert t == Fraction(f.t), (rec, f)
+            assert not res.form_closure, (rec, res)
+        kinds[kind] += 1
+    assert kinds["3e"] >= 3 and kinds["1v+1e"] >= 1, kinds
+    # -o FILE writes the same records
+    out = tmp_path / "so.jsonl"
+    r = _run("enumerate", path, "--kind", "second-order", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert [json.loads(line) for line in out.read_text().splitlines()] == records
+    # CSV
+    c = _run("enumerate", path, "--kind", "second-order", "--format", "csv")
+    assert c.returncode == 0, c.stderr
+    assert c.stdout.splitlines()[0] == ("kind,features,fingers,redundant,witness,meet_x,"
+                                        "meet_y,region_area,region_radius,clearance")
+    table = list(csv.DictReader(io.StringIO(c.stdout)))
+    assert len(table) == len(records)
+    for line, rec in zip(table, records):
+        assert line["kind"] == "second-order"
+        assert line["features"].split() == rec["features"]
+        assert line["witness"].split() == _record_fingers(rec)
+        assert _same([line["meet_x"], line["meet_y"], line["clearance"]],
+                     rec["meet"] + [rec["clearance"]])
+    # --count
+    n = _run("enumerate", path, "--kind", "second-order", "--count")
+    assert n.returncode == 0, n.stderr
+    counts = json.loads(n.stdout)
+    assert counts == part.count("second-order")
+    assert counts == {"second-order": dict(kinds)}
+
+
+def test_cli_check_of_the_record_witnesses(star_part):
+    path, _ = star_part
+    r = _run("enumerate", path, "--kind", "second-order")
+    records = [json.loads(line) for line in r.stdout.splitlines()]
+    chosen = [rec for rec in records if rec["fingers"] == 2][:2]
+    chosen += [rec for rec in records if rec["fingers"] == 3][:3]
+    assert len(chosen) >= 4 and any(
+        "t_exact" in w for rec in records for w in rec["witness"]), records
+    for rec in chosen:
+        args = ["check", path]
+        for f in _record_fingers(rec):
+            args += ["--finger", f]
+        res = _run(*args, "--json")
+        assert res.returncode == 0, res.stderr
+        verdict = json.loads(res.stdout)
+        assert verdict["second_order"] is True, (rec, verdict)
+        assert verdict["form_closure"] is False, (rec, verdict)
+
+
+@pytest.mark.parametrize("extra", [["--mu", "0.5"], ["--max-fingers", "4"]],
+                         ids=["mu", "max-fingers-4"])
+def test_cli_usage_errors(star_part, extra):
+    path, _ = star_part
+    r = _run("enumerate", path, "--kind", "second-order", *extra)
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    assert r.stdout == ""
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "second-order" in lines[0], r.stderr
