@@ -153,7 +153,7 @@ def test_plot_grasps_from_enumerate(tmp_path, suffix):
 def test_report_writes_html(tmp_path):
     out = tmp_path / "report.html"
     proc = run_cli("report", BRACKET, "--mu", "0.3", "-o", str(out))
-    assert proc.stdout.strip() == (f"wrote {out} (123 of 123 form, 44 of 44 force grasps "
-                                   "in the table)")
+    assert proc.stdout.strip() == (f"wrote {out} (123 of 123 form, 44 of 44 force, 27 of 27 "
+                                   "second-order grasps in the table)")
     page = out.read_text()
     assert page.startswith("<!DOCTYPE html>") and 'id="grasp-data"' in page

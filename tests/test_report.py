@@ -62,12 +62,12 @@ def test_self_contained(page):
         assert "src" not in attrs, tag
         assert not attrs.get("href", "#").split("#")[0], (tag, attrs)
     assert not re.search(r"url\((?!#)|@import|https?://(?!www\.w3\.org/2000/svg)", page)
-    assert tags.count("svg") == 3   # the part, the best form and the best force grasps
+    assert tags.count("svg") == 4   # the part, the best form, force and second-order grasps
 
 
 def test_counts_table_is_polygon_count(part, page):
-    expected = {**part.count("form"), **part.count("force", mu=0.3)}
-    cells = re.findall(r'<tr><td>(\w+)</td><td><code>([^<]+)</code></td><td class="n">([\d,]+)',
+    expected = {**part.count("form"), **part.count("force", mu=0.3), **part.count("second-order")}
+    cells = re.findall(r'<tr><td>([\w-]+)</td><td><code>([^<]+)</code></td><td class="n">([\d,]+)',
                        page)
     got: dict = {}
     for kind, name, n in cells:
@@ -81,8 +81,9 @@ def test_every_grasp_in_the_table(part, page):
     assert data["columns"] == ["kind", "#", "type", "features", "witness", "margin"]
     form = [r for r in rows if r[0] == "form"]
     force = [r for r in rows if r[0] == "force"]
+    second = [r for r in rows if r[0] == "second-order"]
     assert len(form) == len(part.enumerate("form")) and len(force) == len(
-        part.enumerate("force", mu=0.3))
+        part.enumerate("force", mu=0.3)) and len(second) == len(part.enumerate("second-order"))
     assert [r[1] for r in form] == list(range(1, len(form) + 1))
     assert all(r[2] == combination_type(r[3].split()) for r in rows)
     assert {r[2] for r in form} == set(part.count("form")["form"])
@@ -108,17 +109,19 @@ def test_best_form_grasps_have_the_largest_margins(page):
 def test_cap_is_said(part, tmp_path):
     path = tmp_path / "report.html"
     summary = write_report(part, path, max_rows=10, best=2)
-    assert summary == {"counts": part.count("form"), "rows": {"form": 10},
-                       "total": {"form": 123}}
+    so = part.count("second-order")
+    assert summary == {"counts": {**part.count("form"), **so},
+                       "rows": {"form": 10, "second-order": 10},
+                       "total": {"form": 123, "second-order": sum(so["second-order"].values())}}
     page = path.read_text(encoding="utf-8")
-    assert len(_data(page)["rows"]) == 10
+    assert len(_data(page)["rows"]) == 20   # ten per kind
     assert "The table holds the first 10 of 123 form-closure combinations" in page
     assert MAX_ROWS == 20_000
 
 
 def test_no_friction_no_force(part):
     page = render_report(part)
-    assert {r[0] for r in _data(page)["rows"]} == {"form"}
+    assert {r[0] for r in _data(page)["rows"]} == {"form", "second-order"}
     assert "<option>force</option>" not in page
 
 
@@ -133,6 +136,7 @@ def test_kind_without_grasps():
     # Three frictionless fingers never hold a triangle: no force closure at mu = 0.
     triangle = Polygon([[0, 0], [4, 0], [0, 3]])
     page = render_report(triangle, mu=0)
-    assert {r[0] for r in _data(page)["rows"]} == {"form"}
+    # (its three edges hold it to second order)
+    assert {r[0] for r in _data(page)["rows"]} == {"form", "second-order"}
     assert "No force closure combination." in page
     assert "None drawn" in render_report(triangle, max_rows=0)

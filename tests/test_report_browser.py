@@ -113,7 +113,7 @@ class _Dom(HTMLParser):
 def test_drawing_and_table_are_present(site):
     run, summary, _ = site
     dom = _Dom(run("--dump-dom").stdout)
-    embedded = summary["rows"]["form"] + summary["rows"]["force"]
+    embedded = summary["rows"]["form"] + summary["rows"]["force"] + summary["rows"]["second-order"]
     assert dom.body.get("data-table-ready") == str(embedded)      # the script ran to its end
     # The part, the best form-closure and the best force-closure grasps.
     assert dom.svgs >= 3

@@ -58,26 +58,30 @@ class Polygon:
         self, fingers: Sequence[FingerTuple], mu: tuple[int, int] | None = None
     ) -> list[list[str]]: ...
     def form_closure_witness(
-        self, features: Sequence[tuple[str, int]], mu: tuple[int, int] | None = None
+        self, features: Sequence[tuple[str, int]], mu: tuple[int, int] | None = None,
+        second_order: bool = False,
     ) -> tuple[bool, list[FingerTuple] | None]: ...
-    # Every enumeration call is form closure, or force closure when mu = (num, den) is
-    # given (then max_fingers is 2 or 3).
+    # Every enumeration call is form closure, force closure when mu = (num, den) is
+    # given (then max_fingers is 2 or 3), or second-order immobility with
+    # second_order=True (no mu, max_fingers 2 or 3, no include_redundant).
     def enumerate_form(
         self, include_redundant: bool = False, max_fingers: int = 4, witnesses: bool = True,
         fast_routines: bool = True, mu: tuple[int, int] | None = None,
+        second_order: bool = False,
     ) -> dict[str, npt.NDArray[Any]]: ...
     def iter_form(
         self, include_redundant: bool, max_fingers: int, batch_size: int,
-        mu: tuple[int, int] | None = None,
+        mu: tuple[int, int] | None = None, second_order: bool = False,
     ) -> FormBatches: ...
     def count_form(
         self, include_redundant: bool = False, max_fingers: int = 4, fast_routines: bool = True,
         progress: Callable[[int, int], Any] | None = None, mu: tuple[int, int] | None = None,
+        second_order: bool = False,
     ) -> dict[str, int]: ...
     def write_form(
         self, path: str | None, format: str = "jsonl", include_redundant: bool = False,
         max_fingers: int = 4, progress: Callable[[int, int], Any] | None = None,
-        mu: tuple[int, int] | None = None, append: bool = False,
+        mu: tuple[int, int] | None = None, append: bool = False, second_order: bool = False,
     ) -> int: ...
 
 class FormBatches:

@@ -253,12 +253,17 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
         raise click.UsageError(f"--kind {kind} needs --mu MU (the friction coefficient)")
     if kind in ("form", "second-order") and mu is not None:
         raise click.UsageError(f"--mu is for --kind force or all ({kind} is frictionless)")
+    if kind == "second-order" and include_redundant:
+        raise click.UsageError("--include-redundant is not available for --kind second-order "
+                               "(every superset of a reported combination holds the part too)")
     if kind == "second-order" and max_fingers == 4:
         raise click.UsageError("--kind second-order: --max-fingers 2 or 3 (four frictionless "
                                "fingers are the form-closure enumeration)")
     polygon = _read_part(part)
     if kind == "all":
-        jobs = [("form", None)] + ([("force", mu)] if mu is not None else []) + [("second-order", None)]
+        jobs = [("form", None)] + ([("force", mu)] if mu is not None else [])
+        if not include_redundant:
+            jobs.append(("second-order", None))
     else:
         jobs = [(kind, mu)]
     fingers = {k: (None if max_fingers is None else

@@ -317,14 +317,19 @@ class Polygon:
             two or three concave vertices, three edges, ...); with ``mu = 0`` exactly the
             form-closure combinations of at most three fingers.
             ``"second-order"``: frictionless second-order immobility (curvature effects,
-            thesis chapter 6): every triple of distinct edges satisfying the CSU condition
-            and every pair of a concave vertex and an edge of Lemma 6.5. The array then
-            has the extra fields ``meet`` (float64, 2; where the witness's normals meet),
-            ``region_area`` and ``region_radius`` (the region of possible meeting points:
-            its area and the radius of the largest disc around ``meet`` inside it) and
-            ``clearance`` (the smallest distance of an edge finger from an end of its
-            edge). Its witnesses are exact rationals, so ``t_rounded`` is set on almost
-            every row: :meth:`witness` with ``kind="second-order"`` gives them exactly.
+            thesis chapter 6) with two or three fingers, every minimal combination: the
+            CSU edge triples (Lemma 6.1), the vertex-edge pairs of Lemma 6.5, and beyond
+            the thesis two vertices, a vertex with two edges (two on one edge included),
+            two vertices with an edge and three vertices, held by concurrent normals, by
+            a pinch or in form closure. The array then has the extra fields ``via``
+            (``"concurrent-normals"``, ``"pinch"`` or ``"form-closure"``), ``meet``
+            (float64, 2; where the witness's normals meet, NaN for a pinch or form
+            closure), ``region_area`` and ``region_radius`` (the region of possible
+            meeting points: its area, and the distance from ``meet`` to its boundary)
+            and ``clearance`` (the smallest distance of an edge finger from an end of its
+            edge; NaN without edge fingers). Witnesses with concurrent normals are exact
+            rationals, so ``t_rounded`` is set on most rows: :meth:`witness` with
+            ``kind="second-order"`` gives an exact witness.
         mu : float, Fraction or str
             The friction coefficient (``kind="force"`` only), ``>= 0``.
         include_redundant : bool
@@ -358,7 +363,7 @@ class Polygon:
         >>> len(grasps), Polygon.feature_names(grasps[0])
         (5, ['e0', 'e5', 'v3'])
         """
-        k, mu_core, so = _job(kind, mu, max_fingers)
+        k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
         raw = self._core.enumerate_form(include_redundant, k, True, _fast(algorithm), mu_core, so)
         return _rows(raw, so)
 
@@ -387,7 +392,7 @@ class Polygon:
         >>> sum(len(b) for b in part.iter_enumerate("form", batch_size=2))
         5
         """
-        k, mu_core, so = _job(kind, mu, max_fingers)
+        k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
         if int(batch_size) < 1:
             raise InvalidGraspError(f"batch_size {batch_size!r}: expected a positive integer",
                                     kind="bad-batch-size")
@@ -413,7 +418,7 @@ class Polygon:
         >>> Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]]).count()
         {'form': {'1v+2e': 1, '4e': 4}}
         """
-        k, mu_core, so = _job(kind, mu, max_fingers)
+        k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
         return {kind: dict(self._core.count_form(include_redundant, k, _fast(algorithm), progress,
                                                  mu_core, so))}
 
@@ -439,7 +444,7 @@ class Polygon:
         int
             Number of records written.
         """
-        k, mu_core, so = _job(kind, mu, max_fingers)
+        k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
         if format not in ("jsonl", "csv"):
             raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
         target = None if path is None else os.fspath(path)
@@ -539,9 +544,11 @@ GRASP_DTYPE = np.dtype([("features", np.int64, (4,)), ("is_vertex", np.bool_, (4
                         ("t", np.float64, (4,)), ("fingers", np.uint8), ("redundant", np.bool_),
                         ("t_rounded", np.bool_)])
 SECOND_ORDER_DTYPE = np.dtype(GRASP_DTYPE.descr + [
-    ("meet", np.float64, (2,)), ("region_area", np.float64), ("region_radius", np.float64),
-    ("clearance", np.float64)])
+    ("via", "U18"), ("meet", np.float64, (2,)), ("region_area", np.float64),
+    ("region_radius", np.float64), ("clearance", np.float64)])
 _SECOND_ORDER_FIELDS = ("meet", "region_area", "region_radius", "clearance")
+#: How a second-order grasp holds the part (the ``via`` field and record key).
+VIA_NAMES = np.array(["concurrent-normals", "pinch", "form-closure"])
 
 
 def _rows(raw, second_order: bool) -> np.ndarray:
@@ -552,10 +559,12 @@ def _rows(raw, second_order: bool) -> np.ndarray:
         names += _SECOND_ORDER_FIELDS
     for name in names:
         out[name] = raw[name]
+    if second_order and len(out):
+        out["via"] = VIA_NAMES[raw["via"]]
     return out
 
 
-def _job(kind: str, mu, max_fingers) -> tuple[int, tuple[int, int] | None, bool]:
+def _job(kind: str, mu, max_fingers, include_redundant: bool = False) -> tuple[int, tuple[int, int] | None, bool]:
     """Validated (max_fingers, mu for the core, second order?) of an enumeration."""
     if kind in ("form", "second-order"):
         if mu is not None:
@@ -568,6 +577,10 @@ def _job(kind: str, mu, max_fingers) -> tuple[int, tuple[int, int] | None, bool]
         if not isinstance(k, int) or not 2 <= k <= 3:
             raise InvalidGraspError(f"max_fingers = {k!r}: expected 2 or 3 for second-order immobility",
                                     kind="bad-max-fingers")
+        if include_redundant:
+            raise InvalidGraspError(
+                "include_redundant is not available for kind 'second-order': every superset of a "
+                "reported combination holds the part too", kind="bad-option")
         return k, None, True
     if kind == "force":
         m = as_mu(mu)

@@ -106,7 +106,7 @@ def _build(part, mu, title, max_rows, best) -> tuple[str, dict]:
         raise ValueError(f"max_rows = {max_rows!r}: expected a non-negative integer")
     if not isinstance(best, int) or isinstance(best, bool) or best < 0:
         raise ValueError(f"best = {best!r}: expected a non-negative integer")
-    jobs = [("form", None)] + ([("force", mu)] if mu is not None else [])
+    jobs = [("form", None)] + ([("force", mu)] if mu is not None else []) + [("second-order", None)]
     counts: dict = {}
     tables: dict[str, _Rows] = {}
     for kind, m in jobs:
@@ -155,11 +155,15 @@ def _margins(part, rows) -> np.ndarray:
 
 
 def _best(part, table: _Rows, best: int) -> list[GraspRecord]:
-    """Form: largest margin first; force: fewest fingers first; ties in enumeration order."""
+    """Form: largest margin first; force: fewest fingers first; second order: fewest
+    fingers, then the largest clearance; ties in enumeration order."""
     n = len(table.rows)
     if table.kind == "form":
         key = np.where(np.isnan(table.margins), -np.inf, table.margins)
         order = np.lexsort((np.arange(n), -key))
+    elif table.kind == "second-order" and n:
+        clear = np.where(np.isnan(table.rows["clearance"]), -np.inf, table.rows["clearance"])
+        order = np.lexsort((np.arange(n), -clear, table.rows["fingers"]))
     else:
         order = np.lexsort((np.arange(n), table.rows["fingers"]))
     pick = order[:best]
@@ -215,7 +219,8 @@ def _page(part, mu, title, counts, total, tables, chosen, max_rows) -> str:
         "closure with at most four frictionless fingers"
         + ("" if mu is None else f", force closure with at most three fingers and friction "
            f"mu = {esc(_show(mu))}")
-        + ". A type such as <code>1v+2e</code> is one finger at a concave vertex and two on "
+        + ", second-order immobility (curvature included) with two or three frictionless "
+        "fingers. A type such as <code>1v+2e</code> is one finger at a concave vertex and two on "
         "edges; <code>(1x2)</code> marks an edge carrying two fingers.</p>",
         _counts_table(counts, total),
         "</section>",
@@ -236,11 +241,15 @@ def _page(part, mu, title, counts, total, tables, chosen, max_rows) -> str:
                    "enumeration order (no force-closure quality measure yet).</p>")
         out.append(_figure(part, chosen["force"], mu, title, "best-force", "force closure",
                            total["force"]))
+    out.append("<p>Second order: the fewest fingers first, then the largest clearance (how "
+               "far the edge fingers are from the ends of their edges).</p>")
+    out.append(_figure(part, chosen["second-order"], None, title, "best-second-order",
+                       "second-order", total["second-order"]))
     out += ["</section>", '<section id="grasps">', "<h2>All grasps</h2>"]
     for kind, table in tables.items():
         if total[kind] > len(table.rows):
             out.append(f'<p class="cap">The table holds the first {len(table.rows):,} of '
-                       f"{total[kind]:,} {kind}-closure combinations (the report embeds at "
+                       f"{total[kind]:,} {_WHAT[kind]} combinations (the report embeds at "
                        f"most {max_rows:,} per kind); <code>immobilize enumerate</code> writes "
                        "them all.</p>")
     options = "".join(f"<option>{k}</option>" for k in tables)
@@ -264,6 +273,9 @@ def _page(part, mu, title, counts, total, tables, chosen, max_rows) -> str:
     out.append(f"<script>{_JS}</script>")
     out += ["</body>", "</html>", ""]
     return "\n".join(out)
+
+
+_WHAT = {"form": "form-closure", "force": "force-closure", "second-order": "second-order"}
 
 
 def _figure(part, chosen, mu, title, prefix, what, total) -> str:

@@ -527,7 +527,11 @@ impl Job {
                     "max_fingers = {max_fingers}: expected 2 or 3 for second-order immobility"
                 )));
             }
-            let _ = include_redundant; // every enumerated second-order combination is minimal
+            if include_redundant {
+                return Err(PyValueError::new_err(
+                    "include_redundant is not available for second-order enumeration",
+                ));
+            }
             return Ok(Job::SecondOrder(SecondOrderOptions { max_fingers, witnesses, fast_routines }));
         }
         Ok(match parse_mu(py, mu)? {
@@ -622,13 +626,19 @@ fn grasp_columns<'py>(py: Python<'py>, rows: &[FormGrasp]) -> PyResult<Bound<'py
     } else {
         (Vec::new(), Vec::new(), Vec::new(), Vec::new())
     };
+    let mut via = if second { vec![0u8; g] } else { Vec::new() };
     for (r, row) in rows.iter().enumerate() {
         if let (true, Some(m)) = (second, &row.meet) {
             meet[2 * r] = m.point[0];
             meet[2 * r + 1] = m.point[1];
             area[r] = m.area;
             radius[r] = m.radius;
-            clearance[r] = m.clearance;
+            clearance[r] = if m.clearance.is_finite() { m.clearance } else { f64::NAN };
+            via[r] = match m.via {
+                immobilize::enumerate::Via::Concurrent => 0,
+                immobilize::enumerate::Via::Pinch => 1,
+                immobilize::enumerate::Via::FormClosure => 2,
+            };
         }
         fingers[r] = row.features.len() as u8;
         redundant[r] = row.redundant;
@@ -662,6 +672,7 @@ fn grasp_columns<'py>(py: Python<'py>, rows: &[FormGrasp]) -> PyResult<Bound<'py
         d.set_item("region_area", area.into_pyarray(py))?;
         d.set_item("region_radius", radius.into_pyarray(py))?;
         d.set_item("clearance", clearance.into_pyarray(py))?;
+        d.set_item("via", via.into_pyarray(py))?;
     }
     Ok(d)
 }

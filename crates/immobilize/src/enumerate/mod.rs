@@ -23,5 +23,5 @@ pub use form_polygon::{
 };
 pub use second_order_polygon::{
     admits_second_order, count_second_order_polygon_progress, enumerate_second_order_polygon,
-    enumerate_second_order_polygon_batched, second_order_witness, Meet, SecondOrderOptions,
+    enumerate_second_order_polygon_batched, second_order_witness, Meet, SecondOrderOptions, Via,
 };

@@ -63,9 +63,33 @@ use super::form_polygon::{combination_type, FormGrasp};
 use crate::kernel::{det2, Approx, Dyadic, ExactParam, Ring, Sign};
 use crate::part::{Feature, Finger, Polygon};
 
-/// Where the normals of a second-order grasp meet, and how much room there is.
+/// How a second-order grasp holds the part.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Via {
+    /// Three lines of force meet at one point (the CSU condition, Lemma 6.1, for the
+    /// contacts of the fingers).
+    Concurrent,
+    /// Two contacts squeeze the part along one line, and the normals span the plane.
+    Pinch,
+    /// The witness is in form closure (first-order immobility).
+    FormClosure,
+}
+
+impl Via {
+    pub fn name(self) -> &'static str {
+        match self {
+            Via::Concurrent => "concurrent-normals",
+            Via::Pinch => "pinch",
+            Via::FormClosure => "form-closure",
+        }
+    }
+}
+
+/// Where the normals of a second-order grasp meet, and how much room there is (`point`,
+/// `area` and `radius` are NaN for pinches and form closure).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Meet {
+    pub via: Via,
     /// The point where the lines of force of the witness meet.
     pub point: [f64; 2],
     /// Area of the region of possible meeting points (zero for a vertex and an edge).
@@ -217,6 +241,171 @@ fn merge_any(acc: Option<bool>, x: Option<bool>) -> Option<bool> {
     }
 }
 
+/// Exactly: do the normals of three contacts positively span the plane, and do their
+/// supporting lines form a triangular triple?
+fn circuit_triangular(s: [Seg; 3]) -> bool {
+    fn eval<R: Ring>(s: [Seg; 3]) -> Option<bool> {
+        let a: Vec<[R; 2]> = s.iter().map(|g| pt::<R>(g.a)).collect();
+        let d: Vec<[R; 2]> = s.iter().zip(&a).map(|(g, a)| sub(&pt::<R>(g.b), a)).collect();
+        let l = [cross(&d[1], &d[2]), cross(&d[2], &d[0]), cross(&d[0], &d[1])];
+        let s0 = l[0].certain_sign()?;
+        if s0.is_zero() {
+            return Some(false);
+        }
+        for li in &l[1..] {
+            if li.certain_sign()? != s0 {
+                return Some(false);
+            }
+        }
+        let mut total = R::from_f64(0.0);
+        for i in 0..3 {
+            total = total.add(&l[i].mul(&cross(&d[i], &a[i])));
+        }
+        Some(total.certain_sign()?.times(s0) == Sign::Negative)
+    }
+    eval::<Approx>(s).unwrap_or_else(|| eval::<Dyadic>(s).expect("the exact kernel always decides"))
+}
+
+/// One contact's condition on the point where the lines of force meet: `lo < d.P < hi`
+/// inside an edge's open slab, `d.P = d.w` on a vertex contact's line.
+struct Slab {
+    d: [Dyadic; 2],
+    lo: Dyadic,
+    hi: Dyadic,
+    at: Option<[Dyadic; 2]>,
+}
+
+fn slab_of(g: &Geometry<'_>, c: Cf) -> Slab {
+    let sg = g.cf_seg(c);
+    let a = pt::<Dyadic>(sg.a);
+    let d = sub(&pt::<Dyadic>(sg.b), &a);
+    match c {
+        Cf::Edge(_) => {
+            let lo = dot(&d, &a);
+            let hi = dot(&d, &pt::<Dyadic>(sg.b));
+            Slab { d, lo, hi, at: None }
+        }
+        Cf::Vc(cv, _) => {
+            let w = pt::<Dyadic>(g.vpoint(cv));
+            let v = dot(&d, &w);
+            Slab { d, lo: v.clone(), hi: v, at: Some(w) }
+        }
+    }
+}
+
+/// Exactly: the rational point where the lines of force of three contacts (at least one a
+/// vertex contact) can meet, as `(x, y, w)` with `w > 0`, or `None` if they cannot. With
+/// two or three vertex contacts the point is fixed; with one, it is the midpoint of the
+/// open interval of the vertex contact's line inside both slabs.
+fn meeting_point(g: &Geometry<'_>, cs: [Cf; 3]) -> Option<([Dyadic; 3], f64)> {
+    let slabs: Vec<Slab> = cs.iter().map(|&c| slab_of(g, c)).collect();
+    let eqs: Vec<&Slab> = slabs.iter().filter(|s| s.at.is_some()).collect();
+    let free: Vec<&Slab> = slabs.iter().filter(|s| s.at.is_none()).collect();
+    match eqs.len() {
+        1 => {
+            let e = eqs[0];
+            let w = e.at.as_ref().expect("vertex contact");
+            let m = [e.d[1].neg(), e.d[0].clone()];
+            // s in (num/den, num/den) for each slab, den > 0
+            let mut lows: Vec<(Dyadic, Dyadic)> = Vec::new();
+            let mut highs: Vec<(Dyadic, Dyadic)> = Vec::new();
+            for f in &free {
+                let k = dot(&f.d, &m);
+                let base = dot(&f.d, w);
+                match k.sign() {
+                    Sign::Zero => {
+                        if !(base.sub(&f.lo).sign() == Sign::Positive && f.hi.sub(&base).sign() == Sign::Positive) {
+                            return None;
+                        }
+                    }
+                    Sign::Positive => {
+                        lows.push((f.lo.sub(&base), k.clone()));
+                        highs.push((f.hi.sub(&base), k));
+                    }
+                    Sign::Negative => {
+                        lows.push((base.sub(&f.hi), k.neg()));
+                        highs.push((base.sub(&f.lo), k.neg()));
+                    }
+                }
+            }
+            for l in &lows {
+                for h in &highs {
+                    if l.0.mul(&h.1).sub(&h.0.mul(&l.1)).sign() != Sign::Negative {
+                        return None;
+                    }
+                }
+            }
+            // The midpoint of (max low, min high) (the whole line cannot be: the normals
+            // span, so some slab crosses it).
+            let pick = |v: &[(Dyadic, Dyadic)], want_max: bool| -> Option<(Dyadic, Dyadic)> {
+                let mut best: Option<(Dyadic, Dyadic)> = None;
+                for x in v {
+                    best = Some(match best {
+                        None => x.clone(),
+                        Some(b) => {
+                            let gt = x.0.mul(&b.1).sub(&b.0.mul(&x.1)).sign() == Sign::Positive;
+                            if gt == want_max {
+                                x.clone()
+                            } else {
+                                b
+                            }
+                        }
+                    });
+                }
+                best
+            };
+            let (lo, hi) = (pick(&lows, true)?, pick(&highs, false)?);
+            // s = (lo.0/lo.1 + hi.0/hi.1) / 2 = num / den
+            let num = lo.0.mul(&hi.1).add(&hi.0.mul(&lo.1));
+            let den = lo.1.mul(&hi.1).mul(&Dyadic::from_f64(2.0));
+            let x = w[0].mul(&den).add(&m[0].mul(&num));
+            let y = w[1].mul(&den).add(&m[1].mul(&num));
+            // half the length of the interval, in the part's length unit
+            let half = (hi.0.to_f64() / hi.1.to_f64() - lo.0.to_f64() / lo.1.to_f64()) / 2.0
+                * m[0].to_f64().hypot(m[1].to_f64());
+            Some(([x, y, den], half.max(0.0)))
+        }
+        2 | 3 => {
+            let (u, v) = (eqs[0], eqs[1]);
+            let mut det = cross(&u.d, &v.d);
+            if det.sign().is_zero() {
+                return None;
+            }
+            let mut x = u.lo.mul(&v.d[1]).sub(&u.d[1].mul(&v.lo));
+            let mut y = u.d[0].mul(&v.lo).sub(&v.d[0].mul(&u.lo));
+            if det.sign() == Sign::Negative {
+                det = det.neg();
+                x = x.neg();
+                y = y.neg();
+            }
+            let rest = if eqs.len() == 3 { eqs[2] } else { free[0] };
+            let proj = rest.d[0].mul(&x).add(&rest.d[1].mul(&y));
+            let ok = if rest.at.is_some() {
+                proj.sub(&rest.lo.mul(&det)).sign().is_zero()
+            } else {
+                proj.sub(&rest.lo.mul(&det)).sign() == Sign::Positive
+                    && proj.sub(&rest.hi.mul(&det)).sign() == Sign::Negative
+            };
+            if ok {
+                Some(([x, y, det], 0.0))
+            } else {
+                None
+            }
+        }
+        _ => None,
+    }
+}
+
+/// Exactly: can the lines of force of three contacts be concurrent with positively
+/// spanning normals and triangular supporting lines (the CSU condition of Lemma 6.1 for
+/// contacts; a vertex contact's slab is its fixed line)?
+fn csu_contacts(g: &Geometry<'_>, cs: [Cf; 3]) -> bool {
+    if let [Cf::Edge(i), Cf::Edge(j), Cf::Edge(k)] = cs {
+        return csu_edges(g, i, j, k);
+    }
+    circuit_triangular(cs.map(|c| g.cf_seg(c))) && meeting_point(g, cs).is_some()
+}
+
 /// Exactly: do fingers inside the three distinct edges admit a second-order immobilizing
 /// placement (Lemma 6.1)?
 fn csu_edges(g: &Geometry<'_>, i: usize, j: usize, k: usize) -> bool {
@@ -281,6 +470,10 @@ fn div(n: Approx, d: Approx) -> Iv {
     if !q.is_finite() {
         return WHOLE;
     }
+    if n.e == 0.0 && d.e == 0.0 && (n.v == 0.0 || n.v.abs() > 1e-270) && q.mul_add(d.v, -n.v) == 0.0 {
+        // An exact quotient (integer data): ties between such values are decided here.
+        return Iv { lo: q, hi: q };
+    }
     // |N/D - n/d| <= (e_n + |n/d| e_d) / (|d| - e_d), plus the rounding of q itself.
     let qa = q.abs() * (1.0 + 1.0e-15);
     let err = ((n.e + qa * d.e) / (d.v.abs() - d.e)) * (1.0 + 1.0e-12) + q.abs() * 4.0e-16 + 1.0e-300;
@@ -290,12 +483,52 @@ fn div(n: Approx, d: Approx) -> Iv {
     Iv { lo: q - err * (1.0 + 1.0e-12), hi: q + err * (1.0 + 1.0e-12) }
 }
 
-/// The six frame coordinates of an edge for the search of edge `e`, or `None` when the
-/// edge is parallel to `e`. `Some((in_l, coords))` with coordinates
-/// `[a, b, l0, r0, l1, r1]`.
-fn frame_coords(g: &Geometry<'_>, e: usize, y: usize) -> Option<(bool, [Iv; 6])> {
-    let se = g.segs[e];
-    let sy = g.segs[y];
+/// A contact feature: an edge (a finger anywhere inside it), or one of the two contacts of
+/// a finger at a concave vertex (the vertex against one of its edges): `Vc(cv, edge)`,
+/// `cv` an index into `Geometry::verts`. A contact's line of force is fixed: its "slab"
+/// is that line.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Cf {
+    Edge(usize),
+    Vc(usize, usize),
+}
+
+impl Geometry<'_> {
+    fn cf_seg(&self, c: Cf) -> Seg {
+        match c {
+            Cf::Edge(e) | Cf::Vc(_, e) => self.segs[e],
+        }
+    }
+
+    fn vpoint(&self, cv: usize) -> [f64; 2] {
+        self.part.vertex(self.verts[cv].0)
+    }
+
+    /// The two points whose normal lines bound the contact's slab (equal for a vertex).
+    fn cf_ends(&self, c: Cf) -> ([f64; 2], [f64; 2]) {
+        match c {
+            Cf::Edge(e) => (self.segs[e].a, self.segs[e].b),
+            Cf::Vc(cv, _) => {
+                let p = self.vpoint(cv);
+                (p, p)
+            }
+        }
+    }
+
+    /// The two contacts of a vertex finger.
+    fn contacts(&self, cv: usize) -> [Cf; 2] {
+        let (_, a, b) = self.verts[cv];
+        [Cf::Vc(cv, a), Cf::Vc(cv, b)]
+    }
+}
+
+/// The six frame coordinates of contact `y` for the search from `base`, or `None` when `y`
+/// is parallel to the base's edge. `Some((in_l, coords))` with coordinates
+/// `[a, b, l0, r0, l1, r1]`. A vertex contact as `y` has `l = r` (its slab is a line); a
+/// vertex contact as the base has `s0 = s1` (the normal line at the vertex).
+fn frame_coords(g: &Geometry<'_>, base: Cf, y: Cf) -> Option<(bool, [Iv; 6])> {
+    let se = g.cf_seg(base);
+    let sy = g.cf_seg(y);
     let x = |v: f64| Approx::exact(v);
     let ax = x(se.a[0]);
     let ay = x(se.a[1]);
@@ -312,22 +545,30 @@ fn frame_coords(g: &Geometry<'_>, e: usize, y: usize) -> Option<(bool, [Iv; 6])>
     let ddy = dpx.mul(dx).add(dpy.mul(dy));
     let side = match ddx.sign() {
         Some(s) => s,
-        None => {
-            let d = |p: [f64; 2]| pt::<Dyadic>(p);
-            let de = sub(&d(se.b), &d(se.a));
-            let dd = sub(&d(sy.b), &d(sy.a));
-            cross(&dd, &de).sign()
-        }
+        None => seg_cross(sy, se),
     };
     if side.is_zero() {
         return None;
     }
     let in_l = side == Sign::Positive;
-    let (xa, ya) = frame(sy.a);
-    let (xb, yb) = frame(sy.b);
+    let (pa, pb) = g.cf_ends(y);
+    let (xa, ya) = frame(pa);
+    let (xb, yb) = frame(pb);
+    let (xl, yl) = frame(sy.a); // a point of the supporting line
     let slope = div(ddy, ddx);
-    let icpt = div(ya.mul(ddx).add(ddy.mul(xa).neg()), ddx);
+    let icpt = div(yl.mul(ddx).add(ddy.mul(xl).neg()), ddx);
     let ye = dx.mul(dx).add(dy.mul(dy));
+    // The base's slab boundaries: Y = 0 and Y = |d|^2, or the normal line at the vertex.
+    let (bottom, top) = match base {
+        Cf::Edge(_) => (None, Some(ye)),
+        Cf::Vc(cv, _) => {
+            if g.vpoint(cv) == se.a {
+                (None, None)
+            } else {
+                (Some(ye), Some(ye))
+            }
+        }
+    };
     // Where the slab boundary through (xq, yq) crosses the line Y = y0.
     let cut = |xq: Approx, yq: Approx, y0: Option<Approx>| -> Iv {
         let dyq = match y0 {
@@ -336,8 +577,8 @@ fn frame_coords(g: &Geometry<'_>, e: usize, y: usize) -> Option<(bool, [Iv; 6])>
         };
         div(xq.mul(ddx).add(ddy.mul(dyq)), ddx)
     };
-    let (qa0, qb0) = (cut(xa, ya, None), cut(xb, yb, None));
-    let (qa1, qb1) = (cut(xa, ya, Some(ye)), cut(xb, yb, Some(ye)));
+    let (qa0, qb0) = (cut(xa, ya, bottom), cut(xb, yb, bottom));
+    let (qa1, qb1) = (cut(xa, ya, top), cut(xb, yb, top));
     // Pointing right (L): the slab runs from the line through a' to the one through b'.
     let (l0, r0, l1, r1) = if in_l { (qa0, qb0, qa1, qb1) } else { (qb0, qa0, qb1, qa1) };
     Some((in_l, [slope, icpt, l0, r0, l1, r1]))
@@ -546,18 +787,18 @@ fn build(pts: &mut [(u32, [Iv; 6])], offset: usize, nodes: &mut Vec<Node>) -> u3
     me
 }
 
-/// Every `(x, y)` with `e < x, y`, `x` in `L`, `y` in `U`, forming a CSU triple with `e`;
-/// with `count_only`, only their number (the pairs vector stays empty).
-fn triples_of(g: &Geometry<'_>, e: usize, count_only: bool) -> (u64, Vec<(u32, u32)>) {
-    let n = g.segs.len();
+/// Every pair `(i, j)` of indices into `others` (`others[i]` in `L`, `others[j]` in `U`)
+/// forming a CSU triple with `base`; with `count_only`, only their number (the pairs
+/// vector stays empty).
+fn triples_of(g: &Geometry<'_>, base: Cf, others: &[Cf], count_only: bool) -> (u64, Vec<(u32, u32)>) {
     let mut lower = Vec::new();
     let mut upper = Vec::new();
-    for y in e + 1..n {
-        if let Some((in_l, c)) = frame_coords(g, e, y) {
+    for (i, &y) in others.iter().enumerate() {
+        if let Some((in_l, c)) = frame_coords(g, base, y) {
             if in_l {
-                lower.push((y as u32, c));
+                lower.push((i as u32, c));
             } else {
-                upper.push((y as u32, c));
+                upper.push((i as u32, c));
             }
         }
     }
@@ -586,9 +827,9 @@ fn triples_of(g: &Geometry<'_>, e: usize, count_only: bool) -> (u64, Vec<(u32, u
             ],
         };
         found.clear();
-        let xi = *x as usize;
+        let cx = others[*x as usize];
         let whole = tree.search(&q, count_only, |y, certain| {
-            if certain || csu_edges(g, e, xi, y as usize) {
+            if certain || csu_contacts(g, [base, cx, others[y as usize]]) {
                 if count_only {
                     count += 1;
                 } else {
@@ -726,13 +967,25 @@ fn foot(part: &Polygon, e: usize, x: &Dyadic, y: &Dyadic, w: &Dyadic) -> Finger 
     Finger::Edge { edge: e, t: ratio(&num, &den) }
 }
 
-/// Half-planes `u . p > c` of the three open slabs (floats, with `|u|`).
-fn slab_halfplanes(s: &[Seg; 3]) -> Vec<([f64; 2], f64)> {
+/// Half-planes `u . p > c` of the three open slabs (floats, in coordinates relative to
+/// `o`), the best-conditioned pair of slabs first.
+fn slab_halfplanes(s: &[Seg; 3], o: [f64; 2]) -> Vec<([f64; 2], f64)> {
+    let dirs: Vec<[f64; 2]> = s.iter().map(|g| [g.b[0] - g.a[0], g.b[1] - g.a[1]]).collect();
+    let sin = |i: usize, j: usize| {
+        let (a, b) = (dirs[i], dirs[j]);
+        (a[0] * b[1] - a[1] * b[0]).abs() / (a[0].hypot(a[1]) * b[0].hypot(b[1]))
+    };
+    let order = [[0, 1, 2], [0, 2, 1], [1, 2, 0]]
+        .into_iter()
+        .max_by(|x, y| sin(x[0], x[1]).total_cmp(&sin(y[0], y[1])))
+        .expect("three pairs");
     let mut hp = Vec::with_capacity(6);
-    for g in s {
-        let d = [g.b[0] - g.a[0], g.b[1] - g.a[1]];
-        hp.push((d, d[0] * g.a[0] + d[1] * g.a[1]));
-        hp.push(([-d[0], -d[1]], -(d[0] * g.b[0] + d[1] * g.b[1])));
+    for &k in &order {
+        let g = &s[k];
+        let d = dirs[k];
+        let (a, b) = ([g.a[0] - o[0], g.a[1] - o[1]], [g.b[0] - o[0], g.b[1] - o[1]]);
+        hp.push((d, d[0] * a[0] + d[1] * a[1]));
+        hp.push(([-d[0], -d[1]], -(d[0] * b[0] + d[1] * b[1])));
     }
     hp
 }
@@ -903,14 +1156,18 @@ fn triple_grasp(g: &Geometry<'_>, tr: [usize; 3], witnesses: bool) -> FormGrasp 
         return FormGrasp { features, redundant: false, witness: Vec::new(), meet: None };
     }
     let s = [g.segs[tr[0]], g.segs[tr[1]], g.segs[tr[2]]];
-    let hp = slab_halfplanes(&s);
+    let o = s[0].a;
+    let hp = slab_halfplanes(&s, o);
     // The centre of the largest disc, rounded to the coarsest power-of-two grid that keeps
     // it within half the radius (shorter exact fractions for the fingers).
     let centre = chebyshev(&hp).map(|(c, r)| {
         let step = 2f64.powi((r / 4.0).log2().floor() as i32);
-        let snap = |x: f64| if step.is_finite() && step > 0.0 { (x / step).round() * step } else { x };
-        let s = [snap(c[0]), snap(c[1])];
-        (if s[0].is_finite() && s[1].is_finite() { s } else { c }, r)
+        let snap = |x: f64, o: f64| {
+            let y = x + o;
+            if step.is_finite() && step > 0.0 { (y / step).round() * step } else { y }
+        };
+        let s = [snap(c[0], o[0]), snap(c[1], o[1])];
+        (if s[0].is_finite() && s[1].is_finite() { s } else { [c[0] + o[0], c[1] + o[1]] }, r)
     });
     let (x, y, w, point) = match centre {
         Some((c, _))
@@ -928,30 +1185,638 @@ fn triple_grasp(g: &Geometry<'_>, tr: [usize; 3], witnesses: bool) -> FormGrasp 
     };
     let witness: Vec<Finger> = tr.iter().map(|&e| foot(g.part, e, &x, &y, &w)).collect();
     let clear = clearance(g.part, &witness);
+    let local = [point[0] - o[0], point[1] - o[1]];
     let radius = hp
         .iter()
-        .map(|(u, c)| (u[0] * point[0] + u[1] * point[1] - c) / u[0].hypot(u[1]))
+        .map(|(u, c)| (u[0] * local[0] + u[1] * local[1] - c) / u[0].hypot(u[1]))
         .fold(f64::INFINITY, f64::min)
         .max(0.0);
-    let meet = Meet { point, area: region_area(&hp), radius, clearance: clear };
+    let meet = Meet { via: Via::Concurrent, point, area: region_area(&hp), radius, clearance: clear };
     FormGrasp { features, redundant: false, witness, meet: Some(Box::new(meet)) }
 }
 
-fn pair_grasp(g: &Geometry<'_>, cv: usize, e: usize, witnesses: bool) -> FormGrasp {
-    let v = g.verts[cv].0;
-    let features = vec![Feature::Edge(e), Feature::Vertex(v)];
+// ---------------------------------------------------------------------------------------
+// beyond the thesis: every other combination of two or three fingers with a vertex
+// ---------------------------------------------------------------------------------------
+
+/// Exactly: are the two segments antiparallel?
+fn antiparallel(p: Seg, q: Seg) -> bool {
+    fn eval<R: Ring>(p: Seg, q: Seg) -> Option<bool> {
+        let dp = sub(&pt::<R>(p.b), &pt::<R>(p.a));
+        let dq = sub(&pt::<R>(q.b), &pt::<R>(q.a));
+        if !cross(&dp, &dq).certain_sign()?.is_zero() {
+            return Some(false);
+        }
+        Some(dot(&dp, &dq).certain_sign()? == Sign::Negative)
+    }
+    eval::<Approx>(p, q).unwrap_or_else(|| eval::<Dyadic>(p, q).expect("exact"))
+}
+
+/// Exactly: do two contacts pinch the part (antiparallel normals on one line, squeezing
+/// it between them) for some placement?
+fn pinch(g: &Geometry<'_>, c1: Cf, c2: Cf) -> bool {
+    let (s1, s2) = (g.cf_seg(c1), g.cf_seg(c2));
+    if !antiparallel(s1, s2) {
+        return false;
+    }
+    fn eval<R: Ring>(g: &Geometry<'_>, c1: Cf, c2: Cf) -> Option<bool> {
+        let (s1, s2) = (g.cf_seg(c1), g.cf_seg(c2));
+        let a1 = pt::<R>(s1.a);
+        let d1 = sub(&pt::<R>(s1.b), &a1);
+        let a2 = pt::<R>(s2.a);
+        let d2 = sub(&pt::<R>(s2.b), &a2);
+        let pos = |x: R| -> Option<bool> { Some(x.certain_sign()? == Sign::Positive) };
+        Some(match (c1, c2) {
+            (Cf::Edge(_), Cf::Edge(_)) => {
+                let b1 = pt::<R>(s1.b);
+                let b2 = pt::<R>(s2.b);
+                pos(dot(&d1, &b1).sub(&dot(&d1, &b2)))?
+                    && pos(dot(&d1, &a2).sub(&dot(&d1, &a1)))?
+                    && pos(cross(&d1, &sub(&a2, &a1)))?
+            }
+            (Cf::Vc(cv, _), Cf::Edge(_)) | (Cf::Edge(_), Cf::Vc(cv, _)) => {
+                let (ae, de, be) = if matches!(c1, Cf::Edge(_)) {
+                    (a1, d1, pt::<R>(s1.b))
+                } else {
+                    (a2, d2, pt::<R>(s2.b))
+                };
+                let p = pt::<R>(g.vpoint(cv));
+                pos(dot(&de, &sub(&p, &ae)))? && pos(dot(&de, &sub(&be, &p)))? && pos(cross(&de, &sub(&p, &ae)))?
+            }
+            (Cf::Vc(v, _), Cf::Vc(w, _)) => {
+                let rel = sub(&pt::<R>(g.vpoint(w)), &pt::<R>(g.vpoint(v)));
+                dot(&d1, &rel).certain_sign()?.is_zero() && pos(cross(&d1, &rel))?
+            }
+        })
+    }
+    eval::<Approx>(g, c1, c2).unwrap_or_else(|| eval::<Dyadic>(g, c1, c2).expect("exact"))
+}
+
+/// Exactly: is `p` on the line of force of the vertex contact `c` (its edge's normal line
+/// through its vertex)?
+fn on_line(g: &Geometry<'_>, p: [f64; 2], c: Cf) -> bool {
+    let Cf::Vc(cv, _) = c else { return false };
+    let sg = g.cf_seg(c);
+    let w = g.vpoint(cv);
+    fn eval<R: Ring>(sg: Seg, w: [f64; 2], p: [f64; 2]) -> R {
+        let d = sub(&pt::<R>(sg.b), &pt::<R>(sg.a));
+        dot(&d, &sub(&pt::<R>(p), &pt::<R>(w)))
+    }
+    eval::<Approx>(sg, w, p).certain_sign().unwrap_or_else(|| eval::<Dyadic>(sg, w, p).sign()).is_zero()
+}
+
+/// What a candidate combination holds the part by, to build its witness.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Src {
+    // (in the order of preference when a combination is found more than once)
+    Form(u32),
+    Csu([CfKey; 3]),
+    Pinch(CfKey, CfKey),
+}
+
+/// `Cf` with an order (for sorting candidates).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct CfKey(u32, u32);
+
+fn key_of(c: Cf) -> CfKey {
+    match c {
+        Cf::Edge(e) => CfKey(u32::MAX, e as u32),
+        Cf::Vc(cv, e) => CfKey(cv as u32, e as u32),
+    }
+}
+
+fn cf_of(k: CfKey) -> Cf {
+    if k.0 == u32::MAX {
+        Cf::Edge(k.1 as usize)
+    } else {
+        Cf::Vc(k.0 as usize, k.1 as usize)
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct Cand {
+    /// Sorted features (the first `len`).
+    f: [Feature; 3],
+    len: u8,
+    src: Src,
+}
+
+impl Cand {
+    fn features(&self) -> &[Feature] {
+        &self.f[..self.len as usize]
+    }
+}
+
+fn feature_of(g: &Geometry<'_>, c: Cf) -> Feature {
+    match c {
+        Cf::Edge(e) => Feature::Edge(e),
+        Cf::Vc(cv, _) => Feature::Vertex(g.verts[cv].0),
+    }
+}
+
+fn cand(features: &[Feature], src: Src) -> Cand {
+    let mut f = [features[0]; 3];
+    f[..features.len()].copy_from_slice(features);
+    f[..features.len()].sort_unstable();
+    Cand { f, len: features.len() as u8, src }
+}
+
+/// Strict sides of the normals of `others` relative to the line of the normal of `u`:
+/// (some strictly positive, some strictly negative).
+fn sides(u: Seg, others: &[Seg]) -> (bool, bool) {
+    let mut s = (false, false);
+    for &o in others {
+        match seg_cross(u, o) {
+            Sign::Positive => s.0 = true,
+            Sign::Negative => s.1 = true,
+            Sign::Zero => {}
+        }
+    }
+    s
+}
+
+/// The admitted pairs and the candidate triples that contain a concave vertex.
+struct VertexTypes {
+    /// Minimal two-vertex combinations (sorted vertex indices) with their source.
+    pairs: Vec<Cand>,
+    /// Candidate three-finger combinations with a vertex (not yet filtered for
+    /// minimality, possibly repeated).
+    triples: Vec<Cand>,
+}
+
+fn vertex_types(g: &Geometry<'_>, ang: &Angles, form: &[(Vec<Feature>, Vec<Finger>)]) -> VertexTypes {
+    let n = g.segs.len();
+    let m = g.verts.len();
+    let segs_of = |cv: usize| {
+        let (_, a, b) = g.verts[cv];
+        [g.segs[a], g.segs[b]]
+    };
+    // Two vertices: concurrent normals (a line of one vertex through the other), pinches.
+    let per_v: Vec<(Vec<Cand>, Vec<(Cf, Cf)>)> = (0..m)
+        .into_par_iter()
+        .map(|v| {
+            let mut pairs = Vec::new();
+            let mut pinches = Vec::new();
+            let pv = g.vpoint(v);
+            for w in v + 1..m {
+                let pw = g.vpoint(w);
+                let mut found = false;
+                for (x, y, p) in [(v, w, pv), (w, v, pw)] {
+                    for z in g.contacts(y) {
+                        if !found && on_line(g, p, z) {
+                            let [c1, c2] = g.contacts(x);
+                            if csu_contacts(g, [c1, c2, z]) {
+                                let k = [key_of(c1), key_of(c2), key_of(z)];
+                                pairs.push(cand(
+                                    &[Feature::Vertex(g.verts[v].0), Feature::Vertex(g.verts[w].0)],
+                                    Src::Csu(k),
+                                ));
+                                found = true;
+                            }
+                        }
+                    }
+                }
+                for c1 in g.contacts(v) {
+                    for c2 in g.contacts(w) {
+                        if pinch(g, c1, c2) {
+                            let all = [segs_of(v), segs_of(w)].concat();
+                            let (p, q) = sides(g.cf_seg(c1), &all);
+                            if p && q {
+                                if !found {
+                                    pairs.push(cand(
+                                        &[Feature::Vertex(g.verts[v].0), Feature::Vertex(g.verts[w].0)],
+                                        Src::Pinch(key_of(c1), key_of(c2)),
+                                    ));
+                                    found = true;
+                                }
+                            } else {
+                                pinches.push((c1, c2));
+                            }
+                        }
+                    }
+                }
+            }
+            (pairs, pinches)
+        })
+        .collect();
+    let mut pairs: Vec<Cand> = Vec::new();
+    let mut vv_pinches: Vec<(Cf, Cf)> = Vec::new();
+    for (p, q) in per_v {
+        pairs.extend(p);
+        vv_pinches.extend(q);
+    }
+    for (i, (fs, _)) in form.iter().enumerate() {
+        if fs.len() == 2 {
+            pairs.push(cand(fs, Src::Form(i as u32)));
+        }
+    }
+    pairs.sort();
+    pairs.dedup_by(|a, b| a.features() == b.features());
+
+    // Three fingers with a vertex.
+    let mut triples: Vec<Cand> = Vec::new();
+    // (1) concurrent normals of a vertex contact and two more contacts (not all three
+    // vertex contacts): the dominance search from each vertex contact.
+    let found: Vec<Vec<Cand>> = (0..m)
+        .into_par_iter()
+        .map(|v| {
+            let mut out = Vec::new();
+            let mut others: Vec<Cf> = (0..n).map(Cf::Edge).collect();
+            for w in v + 1..m {
+                others.extend(g.contacts(w));
+            }
+            for base in g.contacts(v) {
+                let (_, prs) = triples_of(g, base, &others, false);
+                for (i, j) in prs {
+                    let (c1, c2) = (others[i as usize], others[j as usize]);
+                    if matches!((c1, c2), (Cf::Vc(..), Cf::Vc(..))) {
+                        continue;
+                    }
+                    let fs = [feature_of(g, base), feature_of(g, c1), feature_of(g, c2)];
+                    out.push(cand(&fs, Src::Csu([key_of(base), key_of(c1), key_of(c2)])));
+                }
+            }
+            // (2) three vertex contacts, one per vertex, concurrent: crossings along the
+            // base contact's line, grouped where their intervals overlap.
+            let pv = pt::<Approx>(g.vpoint(v));
+            for base in g.contacts(v) {
+                let sb = g.cf_seg(base);
+                let db = sub(&pt::<Approx>(sb.b), &pt::<Approx>(sb.a));
+                let mb = [db[1].neg(), db[0]];
+                let mut cr: Vec<(Iv, Cf)> = Vec::new();
+                for w in v + 1..m {
+                    let pw = pt::<Approx>(g.vpoint(w));
+                    for c in g.contacts(w) {
+                        let s = g.cf_seg(c);
+                        let d = sub(&pt::<Approx>(s.b), &pt::<Approx>(s.a));
+                        let k = dot(&d, &mb);
+                        if k.sign() == Some(Sign::Zero) {
+                            continue;
+                        }
+                        cr.push((div(dot(&d, &sub(&pw, &pv)), k), c));
+                    }
+                }
+                cr.sort_by(|a, b| a.0.lo.total_cmp(&b.0.lo));
+                let mut i = 0;
+                while i < cr.len() {
+                    let mut hi = cr[i].0.hi;
+                    let mut j = i + 1;
+                    while j < cr.len() && cr[j].0.lo <= hi {
+                        hi = hi.max(cr[j].0.hi);
+                        j += 1;
+                    }
+                    for x in i..j {
+                        for y in x + 1..j {
+                            let (c1, c2) = (cr[x].1, cr[y].1);
+                            let (Cf::Vc(w1, _), Cf::Vc(w2, _)) = (c1, c2) else { continue };
+                            if w1 != w2 && csu_contacts(g, [base, c1, c2]) {
+                                let fs = [feature_of(g, base), feature_of(g, c1), feature_of(g, c2)];
+                                out.push(cand(&fs, Src::Csu([key_of(base), key_of(c1), key_of(c2)])));
+                            }
+                        }
+                    }
+                    i = j;
+                }
+            }
+            out
+        })
+        .collect();
+    for f in found {
+        triples.extend(f);
+    }
+    // (3) two antiparallel edges pinching, a vertex whose normals straddle their line.
+    let mut class_start = vec![0usize];
+    for p in 1..n {
+        let (i, j) = (ang.order[p - 1], ang.order[p]);
+        if ang.upper[i] != ang.upper[j] || !seg_cross(g.segs[i], g.segs[j]).is_zero() {
+            class_start.push(p);
+        }
+    }
+    class_start.push(n);
+    let rev = |s: Seg| Seg { a: s.b, b: s.a };
+    for c in 0..class_start.len() - 1 {
+        let first = ang.order[class_start[c]];
+        let r = rev(g.segs[first]);
+        let pos = ang.position(g, r, seg_upper(r), false);
+        if pos >= n || !antiparallel(g.segs[first], g.segs[ang.order[pos]]) {
+            continue;
+        }
+        let d = class_start.partition_point(|&x| x <= pos) - 1;
+        if d <= c {
+            continue; // each pair of classes once
+        }
+        let straddling: Vec<usize> = (0..m)
+            .filter(|&v| {
+                let (p, q) = sides(g.segs[first], &segs_of(v));
+                p && q
+            })
+            .collect();
+        if straddling.is_empty() {
+            continue;
+        }
+        for &e1 in &ang.order[class_start[c]..class_start[c + 1]] {
+            for &e2 in &ang.order[class_start[d]..class_start[d + 1]] {
+                if pinch(g, Cf::Edge(e1), Cf::Edge(e2)) {
+                    for &v in &straddling {
+                        let fs = [Feature::Edge(e1), Feature::Edge(e2), Feature::Vertex(g.verts[v].0)];
+                        triples.push(cand(&fs, Src::Pinch(key_of(Cf::Edge(e1)), key_of(Cf::Edge(e2)))));
+                    }
+                }
+            }
+        }
+    }
+    // (4) a vertex contact pinching with an edge, and a third finger on the other side.
+    let ve: Vec<Vec<Cand>> = (0..m)
+        .into_par_iter()
+        .map(|v| {
+            let mut out = Vec::new();
+            let [ca, cb] = g.contacts(v);
+            for (c, other) in [(ca, cb), (cb, ca)] {
+                let sc = g.cf_seg(c);
+                let so = g.cf_seg(other);
+                let r = rev(sc);
+                let lo = ang.position(g, r, seg_upper(r), false);
+                let hi = ang.position(g, r, seg_upper(r), true);
+                let want = seg_cross(sc, so).flip();
+                for &e in &ang.order[lo..hi] {
+                    if !pinch(g, c, Cf::Edge(e)) {
+                        continue;
+                    }
+                    let src = Src::Pinch(key_of(c), key_of(Cf::Edge(e)));
+                    for e2 in 0..n {
+                        if seg_cross(sc, g.segs[e2]) == want {
+                            let fs = [Feature::Vertex(g.verts[v].0), Feature::Edge(e), Feature::Edge(e2)];
+                            out.push(cand(&fs, src));
+                        }
+                    }
+                    for w in 0..m {
+                        if w != v && segs_of(w).iter().any(|&s| seg_cross(sc, s) == want) {
+                            let fs = [Feature::Vertex(g.verts[v].0), Feature::Vertex(g.verts[w].0), Feature::Edge(e)];
+                            out.push(cand(&fs, src));
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    for f in ve {
+        triples.extend(f);
+    }
+    // (5) two vertex contacts pinching whose other normals lie on one side: a third finger
+    // with a normal on the other side.
+    for &(c1, c2) in &vv_pinches {
+        let (Cf::Vc(v, _), Cf::Vc(w, _)) = (c1, c2) else { continue };
+        let sc = g.cf_seg(c1);
+        let all = [segs_of(v), segs_of(w)].concat();
+        let (p, _) = sides(sc, &all);
+        let want = if p { Sign::Negative } else { Sign::Positive };
+        let (fv, fw) = (Feature::Vertex(g.verts[v].0), Feature::Vertex(g.verts[w].0));
+        let src = Src::Pinch(key_of(c1), key_of(c2));
+        for e in 0..n {
+            if seg_cross(sc, g.segs[e]) == want {
+                triples.push(cand(&[fv, fw, Feature::Edge(e)], src));
+            }
+        }
+        for z in 0..m {
+            if z != v && z != w && segs_of(z).iter().any(|&s| seg_cross(sc, s) == want) {
+                triples.push(cand(&[fv, fw, Feature::Vertex(g.verts[z].0)], src));
+            }
+        }
+    }
+    // (6) form closure with three fingers.
+    for (i, (fs, _)) in form.iter().enumerate() {
+        if fs.len() == 3 {
+            triples.push(cand(fs, Src::Form(i as u32)));
+        }
+    }
+    VertexTypes { pairs, triples }
+}
+
+/// Does a three-finger candidate contain an admitted pair?
+fn redundant_triple(fs: &[Feature], l65: &std::collections::HashSet<(usize, usize)>, vv: &std::collections::HashSet<(usize, usize)>) -> bool {
+    for i in 0..fs.len() {
+        for j in i + 1..fs.len() {
+            match (fs[i], fs[j]) {
+                (Feature::Edge(e), Feature::Vertex(v)) | (Feature::Vertex(v), Feature::Edge(e)) => {
+                    if l65.contains(&(v, e)) {
+                        return true;
+                    }
+                }
+                (Feature::Vertex(v), Feature::Vertex(w)) => {
+                    if v == w || vv.contains(&(v.min(w), v.max(w))) {
+                        return true;
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    false
+}
+
+/// How a multiset of features (validated, at most three fingers) can hold the part to
+/// second order, decided directly from the criterion (see docs/theory.md): some three
+/// contacts with concurrent lines of force (CSU), or a pinching pair of contacts with
+/// normals that span the plane, or form closure. `None` when it cannot. The
+/// brute-force baseline of the searches; [`Src::Form`] with `u32::MAX` asks for the
+/// form-closure witness.
+fn admits_combo(g: &Geometry<'_>, fs: &[Feature]) -> Option<Src> {
+    let mut cs: Vec<(usize, Cf)> = Vec::new(); // (finger, contact)
+    for (i, f) in fs.iter().enumerate() {
+        match *f {
+            Feature::Edge(e) => cs.push((i, Cf::Edge(e))),
+            Feature::Vertex(v) => {
+                let cv = g.verts.iter().position(|t| t.0 == v)?;
+                for c in g.contacts(cv) {
+                    cs.push((i, c));
+                }
+            }
+        }
+    }
+    if fs.len() >= 2 && super::combination::admits_form_closure(g.part, fs) {
+        return Some(Src::Form(u32::MAX));
+    }
+    // Concurrent normals: three contacts of distinct fingers, or both of a vertex and one
+    // more.
+    for x in 0..cs.len() {
+        for y in x + 1..cs.len() {
+            for z in y + 1..cs.len() {
+                let (fx, fy, fz) = (cs[x].0, cs[y].0, cs[z].0);
+                let distinct = fx != fy && fy != fz && fx != fz;
+                let vertex_pair = (fx == fy && fy != fz && matches!(cs[x].1, Cf::Vc(..)))
+                    || (fy == fz && fx != fy && matches!(cs[y].1, Cf::Vc(..)))
+                    || (fx == fz && fx != fy && matches!(cs[x].1, Cf::Vc(..)));
+                if (distinct || vertex_pair) && csu_contacts(g, [cs[x].1, cs[y].1, cs[z].1]) {
+                    return Some(Src::Csu([key_of(cs[x].1), key_of(cs[y].1), key_of(cs[z].1)]));
+                }
+            }
+        }
+    }
+    // A pinch, with normals on both sides of its line.
+    let all: Vec<Seg> = cs.iter().map(|c| g.cf_seg(c.1)).collect();
+    for x in 0..cs.len() {
+        for y in x + 1..cs.len() {
+            if cs[x].0 != cs[y].0 && pinch(g, cs[x].1, cs[y].1) {
+                let (p, q) = sides(g.cf_seg(cs[x].1), &all);
+                if p && q {
+                    return Some(Src::Pinch(key_of(cs[x].1), key_of(cs[y].1)));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// The candidate loop: every multiset of two or three fingers with a concave vertex,
+/// decided by [`admits_combo`]; pairs, then the triples without an admitted pair.
+fn vertex_types_loop(g: &Geometry<'_>, max_fingers: usize) -> (Vec<Cand>, Vec<Cand>, Vec<Cand>) {
+    let n = g.segs.len();
+    let m = g.verts.len();
+    let vx = |cv: usize| Feature::Vertex(g.verts[cv].0);
+    let mut ve = Vec::new();
+    let mut vv = Vec::new();
+    for v in 0..m {
+        for e in 0..n {
+            let fs = vec![Feature::Edge(e), vx(v)];
+            if let Some(src) = admits_combo(g, &fs) {
+                ve.push(cand(&fs, src));
+            }
+        }
+        for w in v + 1..m {
+            let fs = vec![vx(v), vx(w)];
+            if let Some(src) = admits_combo(g, &fs) {
+                vv.push(cand(&fs, src));
+            }
+        }
+    }
+    let l65: std::collections::HashSet<(usize, usize)> = ve
+        .iter()
+        .map(|c| match (c.f[0], c.f[1]) {
+            (Feature::Edge(e), Feature::Vertex(v)) => (v, e),
+            _ => unreachable!("an edge and a vertex"),
+        })
+        .collect();
+    let pairs: std::collections::HashSet<(usize, usize)> = vv
+        .iter()
+        .map(|c| match (c.f[0], c.f[1]) {
+            (Feature::Vertex(v), Feature::Vertex(w)) => (v.min(w), v.max(w)),
+            _ => unreachable!("two vertices"),
+        })
+        .collect();
+    let mut tr = Vec::new();
+    if max_fingers >= 3 {
+        let mut cands: Vec<Vec<Feature>> = Vec::new();
+        for v in 0..m {
+            for e1 in 0..n {
+                for e2 in e1..n {
+                    cands.push(vec![Feature::Edge(e1), Feature::Edge(e2), vx(v)]);
+                }
+            }
+            for w in v + 1..m {
+                for e in 0..n {
+                    cands.push(vec![Feature::Edge(e), vx(v), vx(w)]);
+                }
+                for z in w + 1..m {
+                    cands.push(vec![vx(v), vx(w), vx(z)]);
+                }
+            }
+        }
+        tr = cands
+            .into_par_iter()
+            .filter(|fs| !redundant_triple(fs, &l65, &pairs))
+            .filter_map(|fs| admits_combo(g, &fs).map(|src| cand(&fs, src)))
+            .collect();
+    }
+    (ve, vv, tr)
+}
+
+/// The witness of a candidate.
+fn cand_grasp(g: &Geometry<'_>, c: &Cand, form: &[(Vec<Feature>, Vec<Finger>)], witnesses: bool) -> FormGrasp {
+    let features = c.features().to_vec();
     if !witnesses {
         return FormGrasp { features, redundant: false, witness: Vec::new(), meet: None };
     }
-    let p = g.part.vertex(v);
-    let f = foot(g.part, e, &Dyadic::from_f64(p[0]), &Dyadic::from_f64(p[1]), &Dyadic::one());
-    let witness = vec![f, Finger::Vertex { vertex: v }];
+    let nan = f64::NAN;
+    let (witness, via, point, area, radius) = match c.src {
+        Src::Form(u32::MAX) => (
+            super::combination::form_closure_witness(g.part, &features).expect("admitted"),
+            Via::FormClosure,
+            [nan, nan],
+            nan,
+            nan,
+        ),
+        Src::Form(i) => (form[i as usize].1.clone(), Via::FormClosure, [nan, nan], nan, nan),
+        Src::Csu(k) => {
+            let cs = k.map(cf_of);
+            let (q, half) = meeting_point(g, cs).expect("an admitted concurrent triple has a meeting point");
+            let mut w = Vec::new();
+            for &f in &features {
+                w.push(match f {
+                    Feature::Edge(e) => foot(g.part, e, &q[0], &q[1], &q[2]),
+                    Feature::Vertex(v) => Finger::Vertex { vertex: v },
+                });
+            }
+            // Both contacts of one vertex: their lines meet at the vertex itself.
+            let shared = (0..3).find_map(|i| match (cs[i], cs[(i + 1) % 3]) {
+                (Cf::Vc(a, _), Cf::Vc(b, _)) if a == b => Some(g.vpoint(a)),
+                _ => None,
+            });
+            let p = shared.unwrap_or_else(|| [q[0].to_f64() / q[2].to_f64(), q[1].to_f64() / q[2].to_f64()]);
+            (w, Via::Concurrent, p, 0.0, half)
+        }
+        Src::Pinch(k1, k2) => {
+            let (c1, c2) = (cf_of(k1), cf_of(k2));
+            // The pinching fingers on one normal line; any other edge finger at its middle.
+            let line_point: Option<[Dyadic; 3]> = match (c1, c2) {
+                (Cf::Edge(e1), Cf::Edge(e2)) => {
+                    let (s1, s2) = (g.segs[e1], g.segs[e2]);
+                    let a1 = pt::<Dyadic>(s1.a);
+                    let d1 = sub(&pt::<Dyadic>(s1.b), &a1);
+                    let lo = {
+                        let x = dot(&d1, &a1);
+                        let y = dot(&d1, &pt::<Dyadic>(s2.b));
+                        if x.cmp_exact(&y) == std::cmp::Ordering::Greater { x } else { y }
+                    };
+                    let hi = {
+                        let x = dot(&d1, &pt::<Dyadic>(s1.b));
+                        let y = dot(&d1, &pt::<Dyadic>(s2.a));
+                        if x.cmp_exact(&y) == std::cmp::Ordering::Less { x } else { y }
+                    };
+                    // sigma = (lo + hi) / 2; the point a1 + (sigma - d1.a1) / |d1|^2 d1
+                    let two = Dyadic::from_f64(2.0);
+                    let len2 = dot(&d1, &d1);
+                    let num = lo.add(&hi).sub(&two.mul(&dot(&d1, &a1)));
+                    let w = two.mul(&len2);
+                    Some([a1[0].mul(&w).add(&num.mul(&d1[0])), a1[1].mul(&w).add(&num.mul(&d1[1])), w])
+                }
+                (Cf::Vc(cv, _), Cf::Edge(_)) | (Cf::Edge(_), Cf::Vc(cv, _)) => {
+                    let p = g.vpoint(cv);
+                    Some([Dyadic::from_f64(p[0]), Dyadic::from_f64(p[1]), Dyadic::one()])
+                }
+                _ => None,
+            };
+            let pinched: Vec<usize> = [c1, c2].iter().filter_map(|c| if let Cf::Edge(e) = c { Some(*e) } else { None }).collect();
+            let mut w = Vec::new();
+            for &f in &features {
+                w.push(match f {
+                    Feature::Edge(e) if pinched.contains(&e) => {
+                        let q = line_point.as_ref().expect("a pinch with an edge has a line point");
+                        foot(g.part, e, &q[0], &q[1], &q[2])
+                    }
+                    Feature::Edge(e) => Finger::Edge { edge: e, t: ExactParam::from_f64(0.5).expect("finite") },
+                    Feature::Vertex(v) => Finger::Vertex { vertex: v },
+                });
+            }
+            (w, Via::Pinch, [nan, nan], nan, nan)
+        }
+    };
     let clear = clearance(g.part, &witness);
     FormGrasp {
         features,
         redundant: false,
         witness,
-        meet: Some(Box::new(Meet { point: p, area: 0.0, radius: 0.0, clearance: clear })),
+        meet: Some(Box::new(Meet { via, point, area, radius, clearance: clear })),
     }
 }
 
@@ -972,38 +1837,99 @@ fn run(
     mut counts: impl FnMut(&str, u64),
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> io::Result<()> {
+    use std::collections::HashSet;
     let g = Geometry::new(part);
     let n = part.len();
     let m = g.verts.len();
-    let total = (m + if opts.max_fingers >= 3 { n } else { 0 }) as u64;
+    let total = (2 + if opts.max_fingers >= 3 { n } else { 0 }) as u64;
     let interrupted = || io::Error::new(io::ErrorKind::Interrupted, "interrupted");
-    // A concave vertex and an edge.
-    let pairs: Vec<Vec<usize>> = if opts.fast_routines {
-        let ang = Angles::new(&g);
-        (0..m).into_par_iter().map(|cv| pairs_of(&g, &ang, cv)).collect()
-    } else {
-        (0..m).into_par_iter().map(|cv| (0..n).filter(|&e| lemma65(&g, cv, e)).collect()).collect()
-    };
-    let mut batch = Vec::new();
     let mut done = 0u64;
-    for (cv, es) in pairs.iter().enumerate() {
-        if count_only {
-            counts("1v+1e", es.len() as u64);
-        } else {
-            for &e in es {
-                batch.push(pair_grasp(&g, cv, e, opts.witnesses));
-                if batch.len() >= BATCH {
-                    emit(std::mem::take(&mut batch))?;
-                }
-            }
-        }
+    let mut step = |progress: &mut dyn FnMut(u64, u64) -> bool| -> io::Result<()> {
         done += 1;
-        if !progress(done, total) {
-            return Err(interrupted());
+        if progress(done, total) {
+            Ok(())
+        } else {
+            Err(interrupted())
         }
-    }
-    if !batch.is_empty() {
-        emit(std::mem::take(&mut batch))?;
+    };
+    let witnesses = opts.witnesses && !count_only;
+    // Pairs (a concave vertex and an edge: Lemma 6.5; two concave vertices) and the
+    // vertex triples.
+    let ang = Angles::new(&g);
+    let mut form: Vec<(Vec<Feature>, Vec<Finger>)> = Vec::new();
+    let (ve, vv, mut tr): (Vec<Cand>, Vec<Cand>, Vec<Cand>) = if opts.fast_routines {
+        let pairs: Vec<Vec<usize>> = (0..m).into_par_iter().map(|cv| pairs_of(&g, &ang, cv)).collect();
+        let ve: Vec<Cand> = pairs
+            .iter()
+            .enumerate()
+            .flat_map(|(cv, es)| {
+                let v = g.verts[cv].0;
+                let base = key_of(g.contacts(cv)[0]);
+                let other = key_of(g.contacts(cv)[1]);
+                es.iter().map(move |&e| cand(&[Feature::Edge(e), Feature::Vertex(v)], Src::Csu([base, other, key_of(Cf::Edge(e))])))
+            })
+            .collect();
+        if m > 0 {
+            let fo = super::form_polygon::FormOptions {
+                max_fingers: opts.max_fingers,
+                include_redundant: false,
+                witnesses,
+                fast_routines: true,
+                bit_tables: true,
+            };
+            super::form_polygon::enumerate_form_polygon(
+                part,
+                fo,
+                |x| {
+                    form.push((x.features, x.witness));
+                    Ok(())
+                },
+                |_, _| true,
+            )?;
+        }
+        let vt = if m > 0 { vertex_types(&g, &ang, &form) } else { VertexTypes { pairs: Vec::new(), triples: Vec::new() } };
+        (ve, vt.pairs, if opts.max_fingers >= 3 { vt.triples } else { Vec::new() })
+    } else {
+        vertex_types_loop(&g, opts.max_fingers)
+    };
+    step(&mut progress)?;
+    let l65: HashSet<(usize, usize)> = ve
+        .iter()
+        .filter_map(|c| match (c.f[0], c.f[1]) {
+            (Feature::Edge(e), Feature::Vertex(v)) => Some((v, e)),
+            _ => None,
+        })
+        .collect();
+    let vvset: HashSet<(usize, usize)> = vv
+        .iter()
+        .filter_map(|c| match (c.f[0], c.f[1]) {
+            (Feature::Vertex(v), Feature::Vertex(w)) => Some((v.min(w), v.max(w))),
+            _ => None,
+        })
+        .collect();
+    tr.retain(|c| !redundant_triple(c.features(), &l65, &vvset));
+    tr.par_sort_unstable();
+    tr.dedup_by(|a, b| a.features() == b.features());
+    step(&mut progress)?;
+    let build = |cs: &[Cand]| -> Vec<FormGrasp> {
+        cs.par_chunks(256).flat_map_iter(|ch| ch.iter().map(|c| cand_grasp(&g, c, &form, opts.witnesses))).collect()
+    };
+    let by_type = |cs: &[Cand], counts: &mut dyn FnMut(&str, u64)| {
+        let mut t: std::collections::BTreeMap<String, u64> = std::collections::BTreeMap::new();
+        for c in cs {
+            *t.entry(combination_type(c.features())).or_default() += 1;
+        }
+        for (k, v) in t {
+            counts(&k, v);
+        }
+    };
+    if count_only {
+        by_type(&ve, &mut counts);
+        by_type(&vv, &mut counts);
+    } else {
+        for chunk in ve.chunks(BATCH).chain(vv.chunks(BATCH)) {
+            emit(build(chunk))?;
+        }
     }
     if opts.max_fingers < 3 {
         return Ok(());
@@ -1015,7 +1941,10 @@ fn run(
             .into_par_iter()
             .map(|e| {
                 if opts.fast_routines {
-                    triples_of(&g, e, count_only)
+                    let others: Vec<Cf> = (e + 1..n).map(Cf::Edge).collect();
+                    let (c, prs) = triples_of(&g, Cf::Edge(e), &others, count_only);
+                    let off = (e + 1) as u32;
+                    (c, prs.into_iter().map(|(x, y)| (x + off, y + off)).collect())
                 } else {
                     let mut out = Vec::new();
                     for x in e + 1..n {
@@ -1050,10 +1979,15 @@ fn run(
                     emit(ch.to_vec())?;
                 }
             }
-            done += 1;
-            if !progress(done, total) {
-                return Err(interrupted());
-            }
+            step(&mut progress)?;
+        }
+    }
+    // Three fingers with a concave vertex.
+    if count_only {
+        by_type(&tr, &mut counts);
+    } else {
+        for chunk in tr.chunks(BATCH) {
+            emit(build(chunk))?;
         }
     }
     Ok(())
@@ -1106,47 +2040,33 @@ pub fn count_second_order_polygon_progress(
     Ok(counts)
 }
 
-/// Exactly: does the multiset of features (validated) admit a second-order immobilizing
-/// placement of one of the enumerated types (three distinct edges, or a concave vertex
-/// and an edge)? `None` for other combinations.
+/// Exactly: does the multiset of features (validated, at most three fingers) admit a
+/// placement that immobilizes the part to second order? `None` for more than three
+/// fingers.
 pub fn admits_second_order(part: &Polygon, features: &[Feature]) -> Option<bool> {
-    let g = Geometry::new(part);
-    let mut es: Vec<usize> = Vec::new();
-    let mut vs: Vec<usize> = Vec::new();
-    for f in features {
-        match *f {
-            Feature::Edge(e) => es.push(e),
-            Feature::Vertex(v) => vs.push(v),
-        }
-    }
-    es.sort_unstable();
-    match (vs.len(), es.len()) {
-        (0, 3) if es[0] != es[1] && es[1] != es[2] => Some(csu_edges(&g, es[0], es[1], es[2])),
-        (1, 1) => {
-            let cv = g.verts.iter().position(|t| t.0 == vs[0])?;
-            Some(lemma65(&g, cv, es[0]))
-        }
-        _ => None,
-    }
-}
-
-/// A second-order witness for an admitted combination of the enumerated types.
-pub fn second_order_witness(part: &Polygon, features: &[Feature]) -> Option<FormGrasp> {
-    if admits_second_order(part, features) != Some(true) {
+    if features.len() > 3 {
         return None;
     }
     let g = Geometry::new(part);
-    let mut es: Vec<usize> =
-        features.iter().filter_map(|f| if let Feature::Edge(e) = f { Some(*e) } else { None }).collect();
-    es.sort_unstable();
-    let v = features.iter().find_map(|f| if let Feature::Vertex(v) = f { Some(*v) } else { None });
-    Some(match v {
-        None => triple_grasp(&g, [es[0], es[1], es[2]], true),
-        Some(v) => {
-            let cv = g.verts.iter().position(|t| t.0 == v)?;
-            pair_grasp(&g, cv, es[0], true)
+    Some(admits_combo(&g, features).is_some())
+}
+
+/// A second-order witness (with where its normals meet) for a combination of at most
+/// three fingers that admits one.
+pub fn second_order_witness(part: &Polygon, features: &[Feature]) -> Option<FormGrasp> {
+    if features.len() > 3 {
+        return None;
+    }
+    let g = Geometry::new(part);
+    let src = admits_combo(&g, features)?;
+    let mut fs = features.to_vec();
+    fs.sort_unstable();
+    if let [Feature::Edge(a), Feature::Edge(b), Feature::Edge(c)] = fs[..] {
+        if a != b && b != c {
+            return Some(triple_grasp(&g, [a, b, c], true));
         }
-    })
+    }
+    Some(cand_grasp(&g, &cand(&fs, src), &[], true))
 }
 
 /// The combination type of a record (as in the form enumeration).
@@ -1228,12 +2148,22 @@ mod tests {
         }
         comb.push([0.0, 3.0]);
         let comb = Polygon::new(comb).unwrap();
-        assert!(all(&comb, true).is_empty(), "axis-parallel normals admit no CSU triple or Lemma 6.5 pair");
+        assert!(
+            all(&comb, true).iter().all(|g| g.features.len() == 3),
+            "axis-parallel normals admit no CSU triple or Lemma 6.5 pair"
+        );
+        parts.push(comb);
+        parts.push(Polygon::new(vec![[0.0, 0.0], [3.0, 0.0], [3.0, 1.0], [1.0, 1.0], [1.0, 3.0], [0.0, 3.0]]).unwrap());
+        // a U (a slot whose walls pinch), a T, and a cross
+        parts.push(Polygon::new(vec![[0.0, 0.0], [5.0, 0.0], [5.0, 4.0], [3.0, 4.0], [3.0, 1.0], [2.0, 1.0], [2.0, 4.0], [0.0, 4.0]]).unwrap());
+        parts.push(Polygon::new(vec![[0.0, 3.0], [0.0, 4.0], [5.0, 4.0], [5.0, 3.0], [3.0, 3.0], [3.0, 0.0], [2.0, 0.0], [2.0, 3.0]]).unwrap());
+        parts.push(Polygon::new(vec![[1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [3.0, 1.0], [3.0, 2.0], [2.0, 2.0], [2.0, 3.0], [1.0, 3.0], [1.0, 2.0], [0.0, 2.0], [0.0, 1.0], [1.0, 1.0]]).unwrap());
         let tri = Polygon::new(vec![[0.0, 0.0], [5.0, 0.1], [-3.0, 1.0]]).unwrap();
         let t = all(&tri, true);
         assert_eq!(t.len(), 1, "a triangle is held by its three edges, and only so");
         parts.push(tri);
         let mut total = 0;
+        let mut types = std::collections::BTreeMap::<String, usize>::new();
         for part in &parts {
             let fast = all(part, true);
             let slow = all(part, false);
@@ -1241,13 +2171,29 @@ mod tests {
             let c = count_second_order_polygon_progress(part, SecondOrderOptions::default(), |_, _| true).unwrap();
             assert_eq!(c.values().sum::<u64>() as usize, fast.len());
             total += fast.len();
-            for g in fast.iter().take(200) {
+            let mut seen = std::collections::BTreeMap::<String, usize>::new();
+            for g in &fast {
+                let k = seen.entry(combination_type(&g.features)).or_default();
+                *k += 1;
+                if *k > 40 {
+                    continue;
+                }
                 let v = check_grasp(part, &g.witness, None, CheckOptions::default()).unwrap();
-                assert_eq!(v.second_order, Some(true), "{:?}", g.features);
-                assert!(!v.form_closure);
+                assert_eq!(v.second_order, Some(true), "{:?} {:?}", g.features, g.witness);
+                let via = g.meet.as_ref().expect("second-order records say how they hold").via;
+                // (concurrent normals or a pinch may come with the other contacts' closure)
+                assert!(v.form_closure || via != Via::FormClosure, "{:?}", g.features);
+                if g.features.len() == 2 && via != Via::FormClosure && g.features.iter().any(|f| matches!(f, Feature::Edge(_)))
+                    || g.features.iter().all(|f| matches!(f, Feature::Edge(_)))
+                {
+                    assert!(!v.form_closure, "{:?}", g.features);
+                }
+            }
+            for (k, c) in &seen {
+                *types.entry(k.clone()).or_default() += c;
             }
         }
-        eprintln!("second-order total {total}");
+        eprintln!("second-order total {total} {types:?}");
         assert!(total > 100);
     }
 }

@@ -87,7 +87,7 @@ impl RecordShape {
             (RecordFormat::Jsonl, _) => b"",
             (RecordFormat::Csv, b"form,") => b"kind,features,fingers,redundant,witness\n",
             (RecordFormat::Csv, b"second-order,") => {
-                b"kind,features,fingers,redundant,witness,meet_x,meet_y,region_area,region_radius,clearance\n"
+                b"kind,features,fingers,redundant,witness,via,meet_x,meet_y,region_area,region_radius,clearance\n"
             }
             (RecordFormat::Csv, _) => b"kind,features,fingers,redundant,witness,mu\n",
         }
@@ -190,16 +190,26 @@ impl RecordFormat {
                 match &g.meet {
                     None => out.extend_from_slice(tail),
                     Some(m) => {
-                        out.extend_from_slice(b"], \"meet\": [");
-                        num(out, m.point[0]);
-                        out.extend_from_slice(b", ");
-                        num(out, m.point[1]);
-                        out.extend_from_slice(b"], \"meet_region\": {\"area\": ");
-                        num(out, m.area);
-                        out.extend_from_slice(b", \"radius\": ");
-                        num(out, m.radius);
-                        out.extend_from_slice(b"}, \"clearance\": ");
-                        num(out, m.clearance);
+                        out.extend_from_slice(b"], \"via\": \"");
+                        out.extend_from_slice(m.via.name().as_bytes());
+                        if m.point[0].is_finite() {
+                            out.extend_from_slice(b"\", \"meet\": [");
+                            num(out, m.point[0]);
+                            out.extend_from_slice(b", ");
+                            num(out, m.point[1]);
+                            out.extend_from_slice(b"], \"meet_region\": {\"area\": ");
+                            num(out, m.area);
+                            out.extend_from_slice(b", \"radius\": ");
+                            num(out, m.radius);
+                            out.extend_from_slice(b"}, \"clearance\": ");
+                        } else {
+                            out.extend_from_slice(b"\", \"meet\": null, \"meet_region\": null, \"clearance\": ");
+                        }
+                        if m.clearance.is_finite() {
+                            num(out, m.clearance);
+                        } else {
+                            out.extend_from_slice(b"null");
+                        }
                         out.extend_from_slice(&tail[1..]);
                     }
                 }
@@ -239,9 +249,13 @@ impl RecordFormat {
                     }
                 }
                 if let Some(m) = &g.meet {
+                    out.push(b',');
+                    out.extend_from_slice(m.via.name().as_bytes());
                     for x in [m.point[0], m.point[1], m.area, m.radius, m.clearance] {
                         out.push(b',');
-                        num(out, x);
+                        if x.is_finite() {
+                            num(out, x);
+                        }
                     }
                 }
                 out.extend_from_slice(tail);
