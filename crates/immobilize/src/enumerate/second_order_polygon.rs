@@ -245,8 +245,8 @@ fn merge_any(acc: Option<bool>, x: Option<bool>) -> Option<bool> {
 /// supporting lines form a triangular triple?
 fn circuit_triangular(s: [Seg; 3]) -> bool {
     fn eval<R: Ring>(s: [Seg; 3]) -> Option<bool> {
-        let a: Vec<[R; 2]> = s.iter().map(|g| pt::<R>(g.a)).collect();
-        let d: Vec<[R; 2]> = s.iter().zip(&a).map(|(g, a)| sub(&pt::<R>(g.b), a)).collect();
+        let a: [[R; 2]; 3] = s.map(|g| pt::<R>(g.a));
+        let d: [[R; 2]; 3] = [0, 1, 2].map(|i| sub(&pt::<R>(s[i].b), &a[i]));
         let l = [cross(&d[1], &d[2]), cross(&d[2], &d[0]), cross(&d[0], &d[1])];
         let s0 = l[0].certain_sign()?;
         if s0.is_zero() {
@@ -852,17 +852,11 @@ fn triples_of(g: &Geometry<'_>, base: Cf, others: &[Cf], count_only: bool) -> (u
 
 /// Edges sorted by the angle of their (CCW) inward normals, exactly.
 struct Angles {
+    /// Sorted position -> index into `segs`.
     order: Vec<usize>,
-    /// By edge: is the normal in the half-turn `[0, pi)`?
+    /// By index: is the normal in the half-turn `[0, pi)`?
     upper: Vec<bool>,
-}
-
-fn dir_upper(g: &Geometry<'_>, e: usize) -> bool {
-    // normal = left of d = (-dy, dx): upper iff dx > 0, or dx = 0 and dy < 0
-    let s = g.segs[e];
-    let sx = cmp_sign(s.b[0], s.a[0]);
-    let sy = cmp_sign(s.b[1], s.a[1]);
-    sx == Sign::Positive || (sx.is_zero() && sy == Sign::Negative)
+    segs: Vec<Seg>,
 }
 
 fn cmp_sign(a: f64, b: f64) -> Sign {
@@ -887,36 +881,53 @@ fn seg_cross(p: Seg, q: Seg) -> Sign {
 
 impl Angles {
     fn new(g: &Geometry<'_>) -> Angles {
+        Angles::of(g.segs.clone())
+    }
+
+    /// Segments sorted by the angle of their normals, exactly (ties by index).
+    fn of(segs: Vec<Seg>) -> Angles {
         use std::cmp::Ordering;
-        let n = g.segs.len();
-        let upper: Vec<bool> = (0..n).map(|e| dir_upper(g, e)).collect();
+        let n = segs.len();
+        let upper: Vec<bool> = segs.iter().map(|&s| seg_upper(s)).collect();
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by(|&i, &j| {
             if upper[i] != upper[j] {
                 return if upper[i] { Ordering::Less } else { Ordering::Greater };
             }
-            match seg_cross(g.segs[i], g.segs[j]) {
+            match seg_cross(segs[i], segs[j]) {
                 Sign::Positive => Ordering::Less,
                 Sign::Negative => Ordering::Greater,
                 Sign::Zero => i.cmp(&j),
             }
         });
-        Angles { order, upper }
+        Angles { order, upper, segs }
     }
 
-    /// Number of sorted edges whose normal angle is below (`strict`) or at most the angle
-    /// of the direction `s` (a segment whose normal is the direction; `up` its half-turn).
-    fn position(&self, g: &Geometry<'_>, s: Seg, up: bool, include_equal: bool) -> usize {
+    /// Number of sorted entries whose normal angle is below (or, with `include_equal`, at
+    /// most) the angle of the normal of `s`.
+    fn position(&self, _g: &Geometry<'_>, s: Seg, up: bool, include_equal: bool) -> usize {
         self.order.partition_point(|&j| {
             if self.upper[j] != up {
                 return self.upper[j]; // j in the upper half, s in the lower: j before s
             }
-            match seg_cross(g.segs[j], s) {
+            match seg_cross(self.segs[j], s) {
                 Sign::Positive => true,
                 Sign::Negative => false,
                 Sign::Zero => include_equal,
             }
         })
+    }
+
+    /// The entries whose normal lies strictly on `side` of the normal of `dir`
+    /// (`sign(n_dir x n) == side`): one open half-turn, at most two runs of the order.
+    fn half_turn(&self, g: &Geometry<'_>, dir: Seg, side: Sign) -> impl Iterator<Item = usize> + '_ {
+        let rev = Seg { a: dir.b, b: dir.a };
+        let (from, to) = if side == Sign::Positive { (dir, rev) } else { (rev, dir) };
+        let lo = self.position(g, from, seg_upper(from), true);
+        let hi = self.position(g, to, seg_upper(to), false);
+        let n = self.order.len();
+        let (r1, r2) = if lo <= hi { (lo..hi, 0..0) } else { (lo..n, 0..hi) };
+        r1.chain(r2).map(move |p| self.order[p])
     }
 }
 
@@ -1415,6 +1426,9 @@ fn vertex_types(g: &Geometry<'_>, ang: &Angles, form: &[(Vec<Feature>, Vec<Finge
 
     // Three fingers with a vertex.
     let mut triples: Vec<Cand> = Vec::new();
+    // The vertex contacts sorted by the angle of their normals, and their vertices.
+    let cowner: Vec<usize> = (0..m).flat_map(|v| [v, v]).collect();
+    let cang = Angles::of((0..m).flat_map(segs_of).collect());
     // (1) concurrent normals of a vertex contact and two more contacts (not all three
     // vertex contacts): the dominance search from each vertex contact.
     let found: Vec<Vec<Cand>> = (0..m)
@@ -1465,8 +1479,19 @@ fn vertex_types(g: &Geometry<'_>, ang: &Angles, form: &[(Vec<Feature>, Vec<Finge
                         hi = hi.max(cr[j].0.hi);
                         j += 1;
                     }
+                    // Only contacts on opposite sides of the base normal can span with it.
+                    let (mut plus, mut minus) = (Vec::new(), Vec::new());
                     for x in i..j {
-                        for y in x + 1..j {
+                        match seg_cross(sb, g.cf_seg(cr[x].1)) {
+                            Sign::Positive => plus.push(x),
+                            Sign::Negative => minus.push(x),
+                            Sign::Zero => {}
+                        }
+                    }
+                    // ... and then only pairs with n1 x n2 > 0 (the three normals span).
+                    let mang = Angles::of(minus.iter().map(|&y| g.cf_seg(cr[y].1)).collect());
+                    for &x in &plus {
+                        for y in mang.half_turn(g, g.cf_seg(cr[x].1), Sign::Positive).map(|k| minus[k]) {
                             let (c1, c2) = (cr[x].1, cr[y].1);
                             let (Cf::Vc(w1, _), Cf::Vc(w2, _)) = (c1, c2) else { continue };
                             if w1 != w2 && csu_contacts(g, [base, c1, c2]) {
@@ -1543,17 +1568,19 @@ fn vertex_types(g: &Geometry<'_>, ang: &Angles, form: &[(Vec<Feature>, Vec<Finge
                         continue;
                     }
                     let src = Src::Pinch(key_of(c), key_of(Cf::Edge(e)));
-                    for e2 in 0..n {
-                        if seg_cross(sc, g.segs[e2]) == want {
-                            let fs = [Feature::Vertex(g.verts[v].0), Feature::Edge(e), Feature::Edge(e2)];
-                            out.push(cand(&fs, src));
-                        }
+                    for e2 in ang.half_turn(g, sc, want) {
+                        let fs = [Feature::Vertex(g.verts[v].0), Feature::Edge(e), Feature::Edge(e2)];
+                        out.push(cand(&fs, src));
                     }
-                    for w in 0..m {
-                        if w != v && segs_of(w).iter().any(|&s| seg_cross(sc, s) == want) {
+                    let mut last = usize::MAX;
+                    let mut ws: Vec<usize> = cang.half_turn(g, sc, want).map(|k| cowner[k]).collect();
+                    ws.sort_unstable();
+                    for w in ws {
+                        if w != v && w != last {
                             let fs = [Feature::Vertex(g.verts[v].0), Feature::Vertex(g.verts[w].0), Feature::Edge(e)];
                             out.push(cand(&fs, src));
                         }
+                        last = w;
                     }
                 }
             }
@@ -1573,13 +1600,14 @@ fn vertex_types(g: &Geometry<'_>, ang: &Angles, form: &[(Vec<Feature>, Vec<Finge
         let want = if p { Sign::Negative } else { Sign::Positive };
         let (fv, fw) = (Feature::Vertex(g.verts[v].0), Feature::Vertex(g.verts[w].0));
         let src = Src::Pinch(key_of(c1), key_of(c2));
-        for e in 0..n {
-            if seg_cross(sc, g.segs[e]) == want {
-                triples.push(cand(&[fv, fw, Feature::Edge(e)], src));
-            }
+        for e in ang.half_turn(g, sc, want) {
+            triples.push(cand(&[fv, fw, Feature::Edge(e)], src));
         }
-        for z in 0..m {
-            if z != v && z != w && segs_of(z).iter().any(|&s| seg_cross(sc, s) == want) {
+        let mut zs: Vec<usize> = cang.half_turn(g, sc, want).map(|k| cowner[k]).collect();
+        zs.sort_unstable();
+        zs.dedup();
+        for z in zs {
+            if z != v && z != w {
                 triples.push(cand(&[fv, fw, Feature::Vertex(g.verts[z].0)], src));
             }
         }
