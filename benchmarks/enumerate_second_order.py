@@ -11,7 +11,10 @@ Families:
   tooth's two sides with the back, and the vertex-edge pairs of each valley);
 - **rectilinear combs** (n = 100 to 3200): no CSU triple and no Lemma 6.5 pair at all
   (axis normals never lie strictly inside a cone), but pinches between the teeth;
-- **random star-shaped polygons** (n = 50 to 800): dense results of every type.
+- **random convex polygons** (n = 100 to 3200): edge triples only (no concave vertex),
+  a constant fraction of all n^3/6 triples: the thesis' search of section 6.2 alone,
+  counted without listing;
+- **random star-shaped polygons** (n = 50 to 400): dense results of every type.
 
 For each part it times ``Polygon.count("second-order")`` (no records; the edge triples
 are counted by whole kd-tree subtrees), ``Polygon.write_grasps`` to a file (witnesses and
@@ -41,7 +44,7 @@ from immobilize import Polygon
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from enumerate_form import write_only  # noqa: E402
-from parts import comb, star  # noqa: E402
+from parts import comb, convex, star  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 LINE = ('{"kind": "second-order", "features": ["e1", "e4", "e7"], "fingers": 3, "redundant": false, '
@@ -97,7 +100,7 @@ def measure(part: Polygon, write_up_to: int, loop: bool) -> dict:
 
 
 def text(family: str, r: dict) -> str:
-    s = (f"{family:5s} n={r['n']:5d} results={r['results']:>12,d} count {r['count_seconds']:8.3f}s "
+    s = (f"{family:6s} n={r['n']:5d} results={r['results']:>12,d} count {r['count_seconds']:8.3f}s "
          f"({r['count_ns_per_bound_unit']:.3f} ns per n^2 log^3 n + K)")
     if "enumerate_seconds" in r:
         s += (f" enumerate {r['enumerate_seconds']:7.3f}s ({r['us_per_record']:.2f} us/rec, write only "
@@ -126,7 +129,8 @@ def main() -> None:
     plan = {
         "saw": ([50, 100] if args.quick else [50, 100, 200, 400, 800, 1600], saw, 3_000_000, 100),
         "comb": ([25, 50] if args.quick else [25, 50, 100, 200, 400, 800], comb, 3_000_000, 50),
-        "star": ([50, 100] if args.quick else [50, 100, 200, 400, 800], star, 3_000_000, 100),
+        "convex": ([100, 200] if args.quick else [100, 200, 400, 800, 1600, 3200], convex, 3_000_000, 200),
+        "star": ([50, 100] if args.quick else [50, 100, 200, 400], star, 3_000_000, 100),
     }
     results: dict = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version()},
                      "command": "benchmarks/enumerate_second_order.py", "families": {}}

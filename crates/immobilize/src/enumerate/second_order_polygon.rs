@@ -1005,12 +1005,13 @@ fn slab_halfplanes(s: &[Seg; 3], o: [f64; 2]) -> Vec<([f64; 2], f64)> {
 fn chebyshev(hp: &[([f64; 2], f64)]) -> Option<([f64; 2], f64)> {
     let mut best: Option<([f64; 2], f64)> = None;
     let m = hp.len();
+    let norm: Vec<f64> = hp.iter().map(|h| h.0[0].hypot(h.0[1])).collect();
     for i in 0..m {
         for j in i + 1..m {
             for k in j + 1..m {
                 // u . p - |u| r = c for the three constraints
-                let row = |h: &([f64; 2], f64)| [h.0[0], h.0[1], -(h.0[0].hypot(h.0[1])), h.1];
-                let (a, b, c) = (row(&hp[i]), row(&hp[j]), row(&hp[k]));
+                let row = |x: usize| [hp[x].0[0], hp[x].0[1], -norm[x], hp[x].1];
+                let (a, b, c) = (row(i), row(j), row(k));
                 let det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
                     + a[2] * (b[0] * c[1] - b[1] * c[0]);
                 if det.abs() < 1e-300 {
@@ -1031,8 +1032,7 @@ fn chebyshev(hp: &[([f64; 2], f64)]) -> Option<([f64; 2], f64)> {
                 if !(x.is_finite() && y.is_finite() && r.is_finite()) || r <= 0.0 {
                     continue;
                 }
-                let ok = hp.iter().all(|h| {
-                    let nu = h.0[0].hypot(h.0[1]);
+                let ok = hp.iter().zip(&norm).all(|(h, &nu)| {
                     h.0[0] * x + h.0[1] * y - h.1 >= nu * r * (1.0 - 1e-9) - 1e-12 * (h.1.abs() + nu)
                 });
                 if ok && best.is_none_or(|b| r > b.1) {
@@ -1097,6 +1097,23 @@ fn in_slab(s: Seg, x: &Dyadic, y: &Dyadic, w: &Dyadic) -> bool {
     let dy = by.sub(&ay);
     let along = |px: &Dyadic, py: &Dyadic| dx.mul(&x.sub(&px.mul(w))).add(&dy.mul(&y.sub(&py.mul(w))));
     along(&ax, &ay).sign() == Sign::Positive && along(&bx, &by).sign() == Sign::Negative
+}
+
+/// Exactly: is the double point `c` inside the open slab of `s`?
+fn in_slab_point(s: Seg, c: [f64; 2]) -> bool {
+    fn eval<R: Ring>(s: Seg, c: [f64; 2]) -> Option<bool> {
+        let a = pt::<R>(s.a);
+        let b = pt::<R>(s.b);
+        let d = sub(&b, &a);
+        let p = pt::<R>(c);
+        Some(
+            dot(&d, &sub(&p, &a)).certain_sign()? == Sign::Positive
+                && dot(&d, &sub(&p, &b)).certain_sign()? == Sign::Negative,
+        )
+    }
+    eval::<Approx>(s, c).unwrap_or_else(|| {
+        in_slab(s, &Dyadic::from_f64(c[0]), &Dyadic::from_f64(c[1]), &Dyadic::one())
+    })
 }
 
 /// An exact rational point inside the open slab region: the average of the region's
@@ -1181,10 +1198,7 @@ fn triple_grasp(g: &Geometry<'_>, tr: [usize; 3], witnesses: bool) -> FormGrasp 
         (if s[0].is_finite() && s[1].is_finite() { s } else { [c[0] + o[0], c[1] + o[1]] }, r)
     });
     let (x, y, w, point) = match centre {
-        Some((c, _))
-            if s.iter().all(|&sg| {
-                in_slab(sg, &Dyadic::from_f64(c[0]), &Dyadic::from_f64(c[1]), &Dyadic::one())
-            }) =>
+        Some((c, _)) if s.iter().all(|&sg| in_slab_point(sg, c)) =>
         {
             (Dyadic::from_f64(c[0]), Dyadic::from_f64(c[1]), Dyadic::one(), c)
         }
