@@ -1,30 +1,41 @@
 """The second-order enumerator ``Polygon.enumerate("second-order")`` against the
 brute-force reference ``reference/enumerate_second_order.py``, and its properties.
 
-* Set equality per combination type ("3e": edge triples of Lemma 6.1, "1v+1e": concave
-  vertex and edge pairs of Lemma 6.5) with the reference on the shared population of
-  ``reference/polygons.py`` (random and adversarial parts, the archive parts of at most
-  ``MAX_N`` edges) plus extra random stars, integer stars, saw combs, triangles, regular
-  polygons, slits, parallel-edge families, collinear runs, 1e9 offsets, 1e-9 scales and
-  clockwise copies.
-* Every row's exact witness (``Polygon.witness(..., kind="second-order")``) is
-  second-order immobile and not in form closure by the exact check ``Polygon.check``;
-  the row's meet point, region and clearance are consistent with it: the normals of the
-  fingers pass through ``meet`` (a pair's meet is its vertex, exactly), the radius is the
-  distance to the nearest slab line, the area is the exact area of the slab region.
-* Combination types other than the reference's two (the engine may report more, e.g.
-  "2v" or "1v+2e") are not compared with the reference; a sample of their rows is
-  checked second-order immobile, and they take part in the count, loop, invariance and
-  CLI tests.
+* Every type, every part of at most ``ALL_MAX_N`` edges: set equality per combination
+  type ("1v+1e", "2v", "3e", "1v+2e", "1v+2e(1x2)", "2v+1e", "3v": every minimal
+  multiset of two or three fingers held by concurrent normals, a pinch or form closure)
+  with ``SecondOrderReference.minimal_all``; the row's ``via`` is one of the reference's
+  ways (or form closure, which the witness check then confirms), and form closure when
+  that is the reference's only way.
+* The thesis types on every part (up to ``MAX_N`` edges): set equality of "3e" (Lemma
+  6.1) and "1v+1e" (Lemma 6.5) with the lemma reference.
+* The population: the shared one of ``reference/polygons.py`` (random and adversarial
+  parts, the archive parts of at most ``MAX_N`` edges) plus extra random stars, integer
+  stars, saw combs, triangles, regular polygons, slits, parallel-edge families,
+  collinear runs, rectilinear parts (polyominoes, histograms, square combs, L, T, U, H,
+  E, plus and staircase shapes: pinches are common there), 1e9 offsets, 1e-9 scales and
+  clockwise copies, and the hand parts of the self-test.
+* Every row's own witness (the JSONL record's exact ``t_exact``) is second-order
+  immobile by the exact check ``Polygon.check``, in form closure when ``via`` says so and
+  not in form closure for "3e" and "1v+1e"; so is ``Polygon.witness(...,
+  kind="second-order")`` on the parts of at most ``ALL_MAX_N`` edges. The row fields
+  agree with the record and with the witness: for concurrent normals every finger has a
+  line of force through ``meet`` (a pair's meet is its vertex, exactly), the radius is
+  the distance to the nearest slab line, the area is the exact area of the slab region;
+  for a pinch or form closure meet, area and radius are NaN (null in the record); the
+  clearance is the smallest distance of an edge finger from an end of its edge, NaN
+  (null) without edge fingers.
 * CSU: every polygon without (exactly) parallel edges has an edge triple.
 * Counts and feature sets are invariant under exact rigid motions, mirroring, cyclic
   re-indexing and reversal of the vertex list, and power-of-two scaling.
 * ``count`` agrees with ``enumerate``, and the brute-force engine loop with both.
-* The CLI: JSONL records, CSV header, ``--count``, ``check`` of the records' exact
-  witnesses, and the usage errors of ``--mu`` and ``--max-fingers 4``.
+* ``include_redundant`` is refused for second order (``InvalidGraspError``, CLI exit 2).
+* The CLI: JSONL records (``via``, null fields), CSV header and empty fields,
+  ``--count``, ``check`` of the records' exact witnesses, and the usage errors of
+  ``--mu``, ``--max-fingers 4`` and ``--include-redundant``.
 
 The reference and engine results are cached for the session (``reference_result``,
-``engine_result``).
+``reference_all``, ``engine_result``, ``engine_records``).
 """
 
 from __future__ import annotations
@@ -38,6 +49,7 @@ import math
 import random
 import subprocess
 import sys
+import tempfile
 from collections import Counter
 from fractions import Fraction
 from pathlib import Path
@@ -46,21 +58,28 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from immobilize import Polygon  # noqa: E402
+from immobilize import InvalidGraspError, Polygon  # noqa: E402
 
 from reference.enumerate_second_order import (  # noqa: E402
+    ALL_TYPES,
+    CONCURRENT,
+    FORM_CLOSURE,
+    PINCH,
     TYPES,
     SecondOrderReference,
     canonical,
     combination_type,
 )
-from test_second_order_reference_selftest import HAND_PARTS  # noqa: E402
+from test_second_order_reference_selftest import CROSS_NOTCHES, HAND_PARTS  # noqa: E402
 from reference.polygons import (  # noqa: E402
     collinear_run,
     comb,
+    histogram,
     is_simple,
     parallel,
     polygon,
+    polyomino,
+    polyomino_unit,
     population,
     regular,
     scale,
@@ -74,8 +93,28 @@ from reference.polygons import (  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 CLI = [sys.executable, "-m", "immobilize.cli"]
 MAX_N = 64  # the reference is cubic in pure Python: larger archive parts are skipped
+ALL_MAX_N = 30  # every type: the reference decides every multiset of three fingers
 MIN_COMPARED = 100
 MIN_NONEMPTY = 40
+VIAS = (CONCURRENT, PINCH, FORM_CLOSURE)
+
+# Rectilinear shapes by hand (counter-clockwise; each also clockwise, below).
+RECTILINEAR_SHAPES = {
+    "L": [(0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3)],
+    "T": [(0, 2), (1, 2), (1, 0), (2, 0), (2, 2), (3, 2), (3, 3), (0, 3)],
+    "U": [(0, 0), (5, 0), (5, 3), (4, 3), (4, 1), (1, 1), (1, 3), (0, 3)],
+    "H": [(0, 0), (1, 0), (1, 1), (2, 1), (2, 0), (3, 0), (3, 3), (2, 3), (2, 2), (1, 2),
+          (1, 3), (0, 3)],
+    "E": [(0, 0), (3, 0), (3, 1), (1, 1), (1, 2), (3, 2), (3, 3), (1, 3), (1, 4), (3, 4),
+          (3, 5), (0, 5)],
+    "plus": [(1, 0), (2, 0), (2, 1), (3, 1), (3, 2), (2, 2), (2, 3), (1, 3), (1, 2), (0, 2),
+             (0, 1), (1, 1)],
+    "stairs": [(0, 0), (4, 0), (4, 1), (3, 1), (3, 2), (2, 2), (2, 3), (1, 3), (1, 4), (0, 4)],
+    "S": [(0, 0), (2, 0), (2, 1), (3, 1), (3, 3), (1, 3), (1, 2), (0, 2)],
+    "L-thin": [(0.0, 0.0), (5.0, 0.0), (5.0, 0.25), (0.25, 0.25), (0.25, 4.0), (0.0, 4.0)],
+    "slot-deep": [(0.0, 0.0), (3.0, 0.0), (3.0, 6.0), (2.0, 6.0), (2.0, 0.5), (1.0, 0.5),
+                  (1.0, 6.0), (0.0, 6.0)],
+}
 
 
 # ------------------------------------------------------------------------------------
@@ -116,6 +155,26 @@ def _extra_parts():
         add(f"x-offset-1e9-{k}", translate(base, 1e9 + 0.5, -(1e9 + 0.5)))
         add(f"x-scale-1e-9-{k}", scale(base, 1e-9))
         add(f"x-star-cw-{k}", base[::-1])
+    # rectilinear parts, where pinches are common (small enough for the every-type
+    # reference: at most ALL_MAX_N edges)
+    rect = random.Random(0x2EC7)
+    gens = [("polyomino", lambda r: polyomino(r, cells=r.randint(3, 12))),
+            ("polyomino_unit", lambda r: polyomino_unit(r, cells=r.randint(3, 10))),
+            ("histogram", lambda r: histogram(r, k=r.randint(2, 6))),
+            ("comb-square", lambda r: comb(r, teeth=r.randint(2, 6), saw=False))]
+    for k in range(24):
+        label, gen = gens[k % len(gens)]
+        P = polygon(gen, rect.randrange(2 ** 32))
+        add(f"x-rect-{label}-{k}", P[::-1] if k % 3 == 1 else P)
+    for label, P in RECTILINEAR_SHAPES.items():
+        P = [(float(x), float(y)) for x, y in P]
+        add(f"x-shape-{label}", P)
+        add(f"x-shape-{label}-cw", P[::-1])
+    for label in ("L", "U", "H"):
+        P = [(float(x), float(y)) for x, y in RECTILINEAR_SHAPES[label]]
+        add(f"x-shape-{label}-offset-1e9", translate(P, 1e9 + 0.5, -(1e9 + 0.5)))
+        add(f"x-shape-{label}-scale-1e-9", scale(P, 1e-9))
+        add(f"x-shape-{label}-turned", [(-y * 0.75, x * 0.75) for x, y in P])
     return out
 
 
@@ -137,9 +196,31 @@ NAMES = [name for name, _ in POPULATION]
 PARTS = dict(POPULATION)
 
 
+ALL_NAMES = [name for name in NAMES if len(PARTS[name]) <= ALL_MAX_N]
+ALL_SET = set(ALL_NAMES)
+
+
 @functools.lru_cache(maxsize=None)
 def reference_result(name):
     return SecondOrderReference(PARTS[name]).result()
+
+
+@functools.lru_cache(maxsize=None)
+def reference_all(name):
+    """{canonical multiset: frozenset of ways} of every minimal combination."""
+    return SecondOrderReference(PARTS[name]).minimal_all()
+
+
+def reference_all_sets(name):
+    out = {t: set() for t in ALL_TYPES}
+    for ms in reference_all(name):
+        out[combination_type(ms)].add(ms)
+    return out
+
+
+def _is_rectilinear(P) -> bool:
+    n = len(P)
+    return all(P[i][0] == P[(i + 1) % n][0] or P[i][1] == P[(i + 1) % n][1] for i in range(n))
 
 
 # ------------------------------------------------------------------------------------
@@ -149,20 +230,20 @@ def reference_result(name):
 def _engine_sets(rows, label=""):
     """{type: set of canonical name tuples} of an enumerate array, checking its rows.
 
-    Always has the reference's types ("3e", "1v+1e"); any other combination type the
-    engine reports gets its own key (it is then compared by the properties below, not
-    with the reference)."""
-    out = {t: set() for t in TYPES}
+    Always has every key of ``ALL_TYPES``; a type outside it fails."""
+    out = {t: set() for t in ALL_TYPES}
     for row in rows:
         names = Polygon.feature_names(row)
         ms = tuple(names)
         assert ms == canonical(names), f"{label}: not in canonical order: {names}"
         assert int(row["fingers"]) == len(ms) in (2, 3), (label, names)
         assert not bool(row["redundant"]), (label, names)
+        assert str(row["via"]) in VIAS, (label, names, row["via"])
         kind = combination_type(ms)
+        assert kind in ALL_TYPES, (label, names, kind)
         if kind == "3e":
             assert len(set(ms)) == 3, (label, names)
-        assert ms not in out.setdefault(kind, set()), f"{label}: listed twice: {names}"
+        assert ms not in out[kind], f"{label}: listed twice: {names}"
         out[kind].add(ms)
     return out
 
@@ -185,8 +266,8 @@ def _counts(sets):
     return {k: len(v) for k, v in sets.items() if v}
 
 
-def _diff(label, want, got):
-    for kind in TYPES:
+def _diff(label, want, got, types=TYPES):
+    for kind in types:
         missing = sorted(want[kind] - got[kind])
         extra = sorted(got[kind] - want[kind])
         assert not missing and not extra, (
@@ -223,6 +304,58 @@ def test_engine_matches_reference(name):
     _diff(name, reference_result(name), got)
 
 
+def test_the_every_type_comparison_is_large_and_varied():
+    assert len(ALL_NAMES) >= MIN_COMPARED, len(ALL_NAMES)
+    parts_with = Counter()
+    rows = Counter()
+    ways = Counter()
+    for name in ALL_NAMES:
+        sets = reference_all_sets(name)
+        for kind, v in sets.items():
+            parts_with[kind] += bool(v)
+            rows[kind] += len(v)
+        for w in reference_all(name).values():
+            ways[tuple(sorted(w))] += 1
+    # every type in a few parts, with a few hundred rows over all
+    assert all(parts_with[k] >= 5 for k in ALL_TYPES), parts_with
+    assert all(rows[k] >= 20 for k in ALL_TYPES), rows
+    # every way, and each of them as the only one
+    for w in ((CONCURRENT,), (PINCH,), (FORM_CLOSURE,)):
+        assert ways[w] >= 40, ways
+    rect = [nm for nm in ALL_NAMES if _is_rectilinear(PARTS[nm])]
+    rect_pinch = [nm for nm in rect if any(PINCH in w for w in reference_all(nm).values())]
+    cw = sum(1 for nm in ALL_NAMES if not SecondOrderReference(PARTS[nm]).ccw)
+    assert len(rect) >= 40 and len(rect_pinch) >= 25 and cw >= 30, (len(rect), len(rect_pinch), cw)
+    for fam in ("star", "star_int", "x-saw", "polyomino", "histogram", "comb", "slit", "x-shape",
+                "offset-1e9", "scale-1e-9", "x-rect", "archive", "parallel", "L-shape", "U-slot"):
+        assert any(fam in nm for nm in ALL_NAMES), fam
+
+
+@pytest.mark.parametrize("name", ALL_NAMES)
+def test_engine_matches_reference_every_type(name):
+    """Set equality per type with the every-type reference, and ``via`` among its
+    ways: a concurrent or pinch row must be one the reference finds; a form-closure row
+    is confirmed by its witness (``test_every_witness_passes_the_exact_check``), and is
+    required when form closure is the reference's only way."""
+    _, rows, got = engine_result(name)
+    want = reference_all(name)
+    _diff(name, reference_all_sets(name), got, ALL_TYPES)
+    bad = []
+    for row in rows:
+        ms = tuple(Polygon.feature_names(row))
+        via = str(row["via"])
+        ways = want[ms]
+        if ways == {FORM_CLOSURE}:
+            ok = via == FORM_CLOSURE  # neither concurrent normals nor a pinch exist
+        else:
+            ok = via == FORM_CLOSURE or via in ways
+        if combination_type(ms) in TYPES:
+            ok = ok and via == CONCURRENT
+        if not ok:
+            bad.append((ms, via, sorted(ways)))
+    assert not bad, f"{name}: {len(bad)} rows with a wrong via, e.g. {bad[:4]}"
+
+
 # ------------------------------------------------------------------------------------
 # witnesses and the row fields
 # ------------------------------------------------------------------------------------
@@ -231,39 +364,112 @@ def _diameter(P):
     return max(math.dist(p, q) for p, q in itertools.combinations(P, 2))
 
 
+@functools.lru_cache(maxsize=None)
+def engine_records(name):
+    """The JSONL records of ``write_grasps`` for a population part, in row order: the
+    enumeration's own exact witnesses (``t_exact``), cached for the session."""
+    part, rows, _ = engine_result(name)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "grasps.jsonl"
+        written = part.write_grasps(path, kind="second-order")
+        records = [json.loads(line) for line in path.read_text().splitlines()]
+    assert written == len(records) == len(rows), (name, written, len(records), len(rows))
+    return records
+
+
+def _exact_t(w) -> Fraction:
+    return Fraction(w["t_exact"]) if "t_exact" in w else Fraction(w["t"])
+
+
+WITNESS_SAMPLE = 6  # Polygon.witness: rows per type and part (it takes 0.5 ms a call)
+FIELD_SAMPLE = 300  # field checks: rows of a larger part (of ALL_NAMES parts: every row)
+
+
+def _spread(k, total, sample):
+    """Is row k of ``total`` among ``sample`` evenly spread ones?"""
+    step = max(1, total // sample)
+    return k % step == 0
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_every_witness_passes_the_exact_check(name):
+    """Every row's record witness is second-order immobile by ``Polygon.check``; in form
+    closure for ``via`` form closure, never for "3e" and "1v+1e" (fewer than four
+    wrenches). So is ``Polygon.witness`` for ``WITNESS_SAMPLE`` rows of each type (on the
+    parts of at most ``ALL_MAX_N`` edges; for "3e" and "1v+1e" it is exactly the record's
+    witness). The row and record fields are consistent with the witness (module
+    docstring): on every row of the parts of ``ALL_NAMES``, on ``FIELD_SAMPLE`` evenly
+    spread rows of the larger ones."""
     P = PARTS[name]
     part, rows, _ = engine_result(name)
+    records = engine_records(name)
     F = [(Fraction(x), Fraction(y)) for x, y in P]
     n = len(P)
     diam = _diameter(P)
     scale_p = max(max(abs(x), abs(y)) for x, y in P)
     bad = []
-    checked = 0
-    # every row of the reference's types; of any other type at most about 60 per part
-    others = [r for r in rows if combination_type(Polygon.feature_names(r)) not in TYPES]
-    step = max(1, len(others) // 60)
-    sample = {id(r) for r in others[::step]}
-    for row in rows:
+    concurrent = 0
+    witnessed = Counter()
+    for k, (row, rec) in enumerate(zip(rows, records)):
         names = Polygon.feature_names(row)
-        if combination_type(names) not in TYPES and id(row) not in sample:
+        kind = combination_type(names)
+        via = str(row["via"])
+        assert rec["features"] == names and rec["via"] == via, (name, rec, names, via)
+        assert [w["feature"] for w in rec["witness"]] == names, (name, rec)
+        fingers = _record_fingers(rec)
+        res = part.check(fingers)
+        if not res.second_order or (via == FORM_CLOSURE and not res.form_closure) or (
+                kind in TYPES and res.form_closure):
+            bad.append(("record", names, via, fingers, res))
             continue
-        w = part.witness(names, kind="second-order")
-        assert w is not None, (name, names)
-        assert [f.feature for f in w] == names, (name, names, w)
-        res = part.check(w)
-        # fewer than four wrenches (an edge finger gives one, a vertex finger two) can
-        # never be in form closure: true for every "3e" and "1v+1e" witness
-        wrenches = sum(2 if f[0] == "v" else 1 for f in names)
-        if not res.second_order or (wrenches < 4 and res.form_closure):
-            bad.append((names, [str(f) for f in w], res))
+        if name not in ALL_SET and not _spread(k, len(rows), FIELD_SAMPLE):
             continue
-        if combination_type(names) not in TYPES:
-            continue  # the meet fields below are specified for the reference's types
-        checked += 1
+        if name in ALL_SET and witnessed[kind, via] < WITNESS_SAMPLE:
+            witnessed[kind, via] += 1
+            w = part.witness(names, kind="second-order")
+            assert w is not None and [f.feature for f in w] == names, (name, names, w)
+            res_w = part.check(w)
+            if not res_w.second_order or (kind in TYPES and res_w.form_closure):
+                bad.append(("witness", names, via, [str(f) for f in w], res_w))
+                continue
+            if kind in TYPES:  # there the record's witness is Polygon.witness, exactly
+                for wr, f in zip(rec["witness"], w):
+                    if f.t is not None:
+                        assert _exact_t(wr) == Fraction(f.t), (name, names, wr, f)
+        # the exact t of the record against the row's t; the clearance
+        edge_ts = []
+        for j, wr in enumerate(rec["witness"]):
+            if names[j][0] == "v":
+                assert "t" not in wr and bool(row["is_vertex"][j]) and math.isnan(row["t"][j])
+                continue
+            t = _exact_t(wr)
+            assert 0 < t < 1, (name, names, t)
+            if not bool(row["t_rounded"]):
+                assert Fraction(float(row["t"][j])) == t, (name, names, row["t"][j], t)
+            else:
+                assert abs(float(row["t"][j]) - float(t)) <= 1e-12, (name, names)
+            edge_ts.append((int(names[j][1:]), t))
+        clearance = float(row["clearance"])
+        if edge_ts:
+            want = min(float(min(t, 1 - t)) * math.dist(P[e], P[(e + 1) % n]) for e, t in edge_ts)
+            assert clearance > 0 and math.isclose(clearance, want, rel_tol=1e-9,
+                                                  abs_tol=1e-12 * diam), (name, names, clearance, want)
+            assert rec["clearance"] == clearance, (name, rec, clearance)
+        else:
+            assert math.isnan(clearance) and rec["clearance"] is None, (name, rec, clearance)
         meet = (float(row["meet"][0]), float(row["meet"][1]))
+        area, radius = float(row["region_area"]), float(row["region_radius"])
+        if via != CONCURRENT:
+            assert all(math.isnan(x) for x in meet + (area, radius)), (name, names, via, meet)
+            assert rec["meet"] is None and rec["meet_region"] is None, (name, rec)
+            continue
+        # concurrent normals: every finger has a line of force through meet (in a minimal
+        # combination every finger takes part in the concurrent triple)
+        concurrent += 1
         assert math.isfinite(meet[0]) and math.isfinite(meet[1]), (name, names)
+        assert rec["meet"] == list(meet), (name, rec, meet)
+        assert rec["meet_region"] == {"area": area, "radius": radius}, (name, rec)
+        assert area >= 0 and radius >= 0, (name, names, area, radius)
         # Not asserted: meet within the bounding box grown by the diameter. The engine
         # takes the meeting point of largest clearance, for a triangle the circumcentre
         # (every finger at t = 1/2), which for obtuse triangles lies far outside: for
@@ -271,37 +477,29 @@ def test_every_witness_passes_the_exact_check(name):
         # at y = -2^27. It is still the right point: the normal of every edge finger
         # passes through it (checked below), which pins it down exactly.
         tol = 1e-9 * diam + 8 * math.ulp(max(scale_p, abs(meet[0]), abs(meet[1])))
-        area, radius = float(row["region_area"]), float(row["region_radius"])
-        clearance = float(row["clearance"])
-        assert area >= 0 and radius >= 0 and clearance > 0, (name, names, area, radius)
-        clear_want = math.inf
-        for j, f in enumerate(w):
-            if f.feature[0] == "v":
-                v = int(f.feature[1:])
-                assert bool(row["is_vertex"][j]) and math.isnan(row["t"][j])
-                # the vertex finger's two normals meet only at the vertex (exact
-                # equality: test_pair_meet_is_the_vertex_exactly)
-                assert math.dist(meet, P[v]) <= tol, (name, names, meet, P[v])
+        mx, my = Fraction(meet[0]), Fraction(meet[1])
+        for f, wr in zip(names, rec["witness"]):
+            i = int(f[1:])
+            if f[0] == "v":
+                # the distance from meet to the nearer of the vertex's two normal lines
+                dists = []
+                for e in ((i - 1) % n, i):
+                    (ax, ay), (bx, by) = F[e], F[(e + 1) % n]
+                    dx, dy = bx - ax, by - ay  # the normal line through v is along (-dy, dx)
+                    vx, vy = F[i]
+                    along = (mx - vx) * dx + (my - vy) * dy  # component across the line
+                    dists.append(abs(float(along)) / math.hypot(float(dx), float(dy)))
+                assert min(dists) <= tol, (name, names, meet, P[i], dists)
                 continue
-            e = int(f.feature[1:])
-            t = Fraction(f.t)
-            assert 0 < t < 1, (name, names, t)
-            if not bool(row["t_rounded"]):
-                assert Fraction(float(row["t"][j])) == t, (name, names, row["t"][j], t)
-            else:
-                assert abs(float(row["t"][j]) - float(t)) <= 1e-12, (name, names)
-            # the normal at the finger passes through the meet point
-            (ax, ay), (bx, by) = F[e], F[(e + 1) % n]
+            (ax, ay), (bx, by) = F[i], F[(i + 1) % n]
             dx, dy = bx - ax, by - ay
             length = math.hypot(float(dx), float(dy))
-            mx, my = Fraction(meet[0]), Fraction(meet[1])
             proj = ((mx - ax) * dx + (my - ay) * dy) / (dx * dx + dy * dy)
+            t = _exact_t(wr)
             assert abs(float(proj - t)) * length <= tol, (name, names, float(proj), float(t))
-            clear_want = min(clear_want, float(min(t, 1 - t)) * length)
-        assert math.isclose(clearance, clear_want, rel_tol=1e-9, abs_tol=tol), (
-            name, names, clearance, clear_want)
     assert not bad, f"{name}: {len(bad)} witnesses fail the exact check, e.g. {bad[:3]}"
-    assert checked == sum(len(reference_result(name)[k]) for k in TYPES)
+    if name in ALL_SET:
+        assert concurrent >= sum(len(reference_result(name)[k]) for k in TYPES), name
 
 
 # ------------------------------------------------------------------------------------
@@ -609,8 +807,7 @@ def test_count_matches_enumerate_and_the_loop(name):
     loop = _engine_sets(part.enumerate("second-order", algorithm="loop"), name)
     assert loop == got
     pairs_only = _engine_sets(part.enumerate("second-order", max_fingers=2), name)
-    assert pairs_only == {k: {m for m in v if len(m) == 2} for k, v in got.items()
-                          if k in TYPES or any(len(m) == 2 for m in v)}
+    assert pairs_only == {k: {m for m in v if len(m) == 2} for k, v in got.items()}
     assert part.count("second-order", max_fingers=2) == \
         {"second-order": _counts(pairs_only)}
 
@@ -626,26 +823,39 @@ def _run(*args):
 
 @functools.lru_cache(maxsize=None)
 def _cli_star():
-    """A random star with both combination types (the first one of a seeded stream)."""
+    """A random star with every way of holding and a two-vertex row (the first one of a
+    seeded stream with at least three "3e" rows, a "1v+1e" row, a form-closure row and
+    a row without edge fingers)."""
     rng = random.Random(0x57A)
     for _ in range(200):
         P = polygon(lambda r: star(r, n=r.randint(7, 12)), rng.randrange(2 ** 32))
-        sets = _engine_sets(Polygon(P).enumerate("second-order"))
-        if len(sets["3e"]) >= 3 and sets["1v+1e"]:
+        rows = Polygon(P).enumerate("second-order")
+        sets = _engine_sets(rows)
+        no_edge = any(all(f[0] == "v" for f in Polygon.feature_names(r)) for r in rows)
+        if len(sets["3e"]) >= 3 and sets["1v+1e"] and no_edge and \
+                FORM_CLOSURE in set(rows["via"].tolist()):
             return tuple(P)
-    raise AssertionError("no star with both types")
+    raise AssertionError("no star with every kind of row")
 
 
-@pytest.fixture
-def star_part(tmp_path):
-    P = [list(p) for p in _cli_star()]
-    path = tmp_path / "star.json"
+CLI_PARTS = {"star": None, "cross-notches": CROSS_NOTCHES}
+
+
+@pytest.fixture(params=list(CLI_PARTS))
+def cli_part(request, tmp_path):
+    """The star of ``_cli_star`` and CROSS_NOTCHES of the self-test (a two-vertex pinch,
+    concurrent pairs and triples, form closure)."""
+    P = CLI_PARTS[request.param] or _cli_star()
+    P = [list(p) for p in P]
+    path = tmp_path / f"{request.param}.json"
     path.write_text(json.dumps({"type": "polygon", "vertices": P}))
     return path, Polygon(P)
 
 
-RECORD_FIELDS = {"kind", "features", "fingers", "redundant", "witness", "meet",
+RECORD_FIELDS = {"kind", "features", "fingers", "redundant", "witness", "via", "meet",
                  "meet_region", "clearance"}
+CSV_HEADER = ("kind,features,fingers,redundant,witness,via,meet_x,meet_y,region_area,"
+              "region_radius,clearance")
 
 
 def _record_fingers(rec):
@@ -667,57 +877,82 @@ def _same(a, b):
                                     for x, y in zip(a, b))
 
 
-def test_cli_records_csv_and_count(star_part, tmp_path):
-    path, part = star_part
+def _csv_number(field):
+    return math.nan if field == "" else float(field)
+
+
+def test_cli_records_csv_and_count(cli_part, tmp_path):
+    path, part = cli_part
     rows = part.enumerate("second-order")
     r = _run("enumerate", path, "--kind", "second-order")
     assert r.returncode == 0, r.stderr
     records = [json.loads(line) for line in r.stdout.splitlines()]
     assert len(records) == len(rows) > 0
-    kinds = Counter()
+    kinds, vias = Counter(), Counter()
+    no_edge = 0
     for rec, row in zip(records, rows):
-        assert RECORD_FIELDS <= set(rec), rec
+        assert set(rec) == RECORD_FIELDS, rec
         assert rec["kind"] == "second-order"
         names = Polygon.feature_names(row)
         assert rec["features"] == names
         assert rec["fingers"] == len(names) and rec["redundant"] is False
         assert [w["feature"] for w in rec["witness"]] == names
-        assert _same(rec["meet"], [row["meet"][0], row["meet"][1]])
-        assert set(rec["meet_region"]) == {"area", "radius"}
-        assert _same([rec["meet_region"]["area"], rec["meet_region"]["radius"],
-                      rec["clearance"]],
-                     [row["region_area"], row["region_radius"], row["clearance"]])
+        via = str(row["via"])
+        assert rec["via"] == via in VIAS, (rec, via)
+        if via == CONCURRENT:
+            assert _same(rec["meet"], [row["meet"][0], row["meet"][1]])
+            assert set(rec["meet_region"]) == {"area", "radius"}
+            assert _same([rec["meet_region"]["area"], rec["meet_region"]["radius"]],
+                         [row["region_area"], row["region_radius"]])
+        else:
+            assert rec["meet"] is None and rec["meet_region"] is None, rec
+            assert all(math.isnan(float(x)) for x in (row["meet"][0], row["meet"][1],
+                                                      row["region_area"], row["region_radius"]))
+        if any(f[0] == "e" for f in names):
+            assert _same([rec["clearance"]], [row["clearance"]]) and rec["clearance"] > 0
+        else:
+            no_edge += 1
+            assert rec["clearance"] is None and math.isnan(float(row["clearance"])), rec
         res = part.check(_record_fingers(rec))
         assert res.second_order, (rec, res)
+        if via == FORM_CLOSURE:
+            assert res.form_closure, (rec, res)
         kind = combination_type(names)
         if kind in TYPES:
             # the record's witness is the exact witness of Polygon.witness
             exact = part.witness(names, kind="second-order")
             for w, f in zip(rec["witness"], exact):
                 if "t" in w:
-                    t = Fraction(w["t_exact"]) if "t_exact" in w else Fraction(w["t"])
-                    assert t == Fraction(f.t), (rec, f)
+                    assert _exact_t(w) == Fraction(f.t), (rec, f)
             assert not res.form_closure, (rec, res)
         kinds[kind] += 1
-    assert kinds["3e"] >= 3 and kinds["1v+1e"] >= 1, kinds
+        vias[via] += 1
+    assert kinds["3e"] >= 3 and kinds["1v+1e"] >= 1 and no_edge >= 1, kinds
+    assert vias[CONCURRENT] and vias[FORM_CLOSURE], vias
     # -o FILE writes the same records
     out = tmp_path / "so.jsonl"
     r = _run("enumerate", path, "--kind", "second-order", "-o", out)
     assert r.returncode == 0, r.stderr
     assert [json.loads(line) for line in out.read_text().splitlines()] == records
-    # CSV
+    # CSV: empty fields for the missing numbers
     c = _run("enumerate", path, "--kind", "second-order", "--format", "csv")
     assert c.returncode == 0, c.stderr
-    assert c.stdout.splitlines()[0] == ("kind,features,fingers,redundant,witness,meet_x,"
-                                        "meet_y,region_area,region_radius,clearance")
+    assert c.stdout.splitlines()[0] == CSV_HEADER
     table = list(csv.DictReader(io.StringIO(c.stdout)))
     assert len(table) == len(records)
     for line, rec in zip(table, records):
         assert line["kind"] == "second-order"
         assert line["features"].split() == rec["features"]
         assert line["witness"].split() == _record_fingers(rec)
-        assert _same([line["meet_x"], line["meet_y"], line["clearance"]],
-                     rec["meet"] + [rec["clearance"]])
+        assert line["via"] == rec["via"]
+        meet = rec["meet"] if rec["meet"] is not None else [math.nan, math.nan]
+        region = rec["meet_region"] or {"area": math.nan, "radius": math.nan}
+        clearance = math.nan if rec["clearance"] is None else rec["clearance"]
+        numbers = ["meet_x", "meet_y", "region_area", "region_radius", "clearance"]
+        assert _same([_csv_number(line[k]) for k in numbers],
+                     meet + [region["area"], region["radius"], clearance]), (line, rec)
+        for k, missing in zip(numbers, [rec["meet"] is None] * 4 + [rec["clearance"] is None]):
+            assert (line[k] == "") == missing, (k, line, rec)
     # --count
     n = _run("enumerate", path, "--kind", "second-order", "--count")
     assert n.returncode == 0, n.stderr
@@ -726,13 +961,15 @@ def test_cli_records_csv_and_count(star_part, tmp_path):
     assert counts == {"second-order": dict(kinds)}
 
 
-def test_cli_check_of_the_record_witnesses(star_part):
-    path, _ = star_part
+def test_cli_check_of_the_record_witnesses(cli_part):
+    path, _ = cli_part
     r = _run("enumerate", path, "--kind", "second-order")
     records = [json.loads(line) for line in r.stdout.splitlines()]
-    chosen = [rec for rec in records if rec["fingers"] == 2][:2]
-    chosen += [rec for rec in records if rec["fingers"] == 3][:3]
-    assert len(chosen) >= 4 and any(
+    chosen = [rec for rec in records if combination_type(rec["features"]) == "1v+1e"][:1]
+    chosen += [rec for rec in records if combination_type(rec["features"]) == "3e"][:1]
+    for via in (PINCH, FORM_CLOSURE):
+        chosen += [rec for rec in records if rec["via"] == via][:1]
+    assert len(chosen) >= 3 and any(
         "t_exact" in w for rec in records for w in rec["witness"]), records
     for rec in chosen:
         args = ["check", path]
@@ -742,15 +979,38 @@ def test_cli_check_of_the_record_witnesses(star_part):
         assert res.returncode == 0, res.stderr
         verdict = json.loads(res.stdout)
         assert verdict["second_order"] is True, (rec, verdict)
-        assert verdict["form_closure"] is False, (rec, verdict)
+        if rec["via"] == FORM_CLOSURE:
+            assert verdict["form_closure"] is True, (rec, verdict)
+        if combination_type(rec["features"]) in TYPES:
+            assert verdict["form_closure"] is False, (rec, verdict)
 
 
-@pytest.mark.parametrize("extra", [["--mu", "0.5"], ["--max-fingers", "4"]],
-                         ids=["mu", "max-fingers-4"])
-def test_cli_usage_errors(star_part, extra):
-    path, _ = star_part
+@pytest.mark.parametrize("extra", [["--mu", "0.5"], ["--max-fingers", "4"],
+                                   ["--include-redundant"]],
+                         ids=["mu", "max-fingers-4", "include-redundant"])
+def test_cli_usage_errors(cli_part, extra):
+    path, _ = cli_part
     r = _run("enumerate", path, "--kind", "second-order", *extra)
     assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
     assert r.stdout == ""
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "second-order" in lines[0], r.stderr
+
+
+def test_include_redundant_is_refused_for_second_order():
+    """Every superset of a reported combination holds the part too, so there is no
+    redundant second-order list: ``include_redundant=True`` is an error everywhere."""
+    part = Polygon(CROSS_NOTCHES)
+    calls = [lambda: part.enumerate("second-order", include_redundant=True),
+             lambda: part.count("second-order", include_redundant=True),
+             lambda: list(part.iter_enumerate("second-order", include_redundant=True)),
+             lambda: part.enumerate("second-order", include_redundant=True, max_fingers=2)]
+    for call in calls:
+        with pytest.raises(InvalidGraspError):
+            call()
+    with tempfile.TemporaryDirectory() as tmp:
+        with pytest.raises(InvalidGraspError):
+            part.write_grasps(Path(tmp) / "g.jsonl", kind="second-order", include_redundant=True)
+    # without it, and for the other kinds with it, nothing is refused
+    assert len(part.enumerate("second-order")) > 0
+    assert len(part.enumerate("form", include_redundant=True)) > 0
