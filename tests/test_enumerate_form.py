@@ -105,7 +105,10 @@ def test_cli_writes_a_file(tmp_path):
 
 
 @pytest.mark.parametrize("args,word", [
-    (["--kind", "second-order"], "second-order"),
+    (["--kind", "second-order", "--mu", "0.3"], "--mu"),
+    (["--kind", "second-order", "--max-fingers", "4"], "max-fingers"),
+    (["--kind", "second-order", "--include-redundant"], "include-redundant"),
+    (["--kind", "bogus"], "bogus"),
     (["--kind", "force"], "--mu"),
     (["--kind", "form", "--mu", "0.3"], "--mu"),
     (["--kind", "force", "--mu", "-0.1"], "mu"),
