@@ -5,3 +5,4 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 .venv/bin/python benchmarks/batch_check.py "$@"
 .venv/bin/python benchmarks/enumerate_form.py
 .venv/bin/python benchmarks/enumerate_force.py
+.venv/bin/python benchmarks/enumerate_second_order.py

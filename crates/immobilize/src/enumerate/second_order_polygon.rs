@@ -963,6 +963,9 @@ fn ratio(num: &Dyadic, den: &Dyadic) -> ExactParam {
     let (md, ed) = den.parts();
     let (n, d): (BigInt, BigInt) =
         if en >= ed { (mn.clone() << ((en - ed) as usize), md.clone()) } else { (mn.clone(), md.clone() << ((ed - en) as usize)) };
+    // In lowest terms (the records print the fraction).
+    let g = num_integer::Integer::gcd(&n, &d);
+    let (n, d) = if g > BigInt::from(1) { (n / &g, d / &g) } else { (n, d) };
     ExactParam::from_ratio(n, d).expect("a nonzero finite ratio")
 }
 

@@ -117,7 +117,13 @@ impl ExactParam {
                 // Both exponents are >= 0 (integers); fold them into the integers.
                 let n = nm.clone() << (ne as usize);
                 let d = dm.clone() << (de as usize);
-                format!("{n}/{d}")
+                // In lowest terms.
+                let g = num_integer::Integer::gcd(&n, &d);
+                if g > BigInt::from(1) {
+                    format!("{}/{}", n / &g, d / &g)
+                } else {
+                    format!("{n}/{d}")
+                }
             }
         }
     }
