@@ -35,6 +35,10 @@ demo: build
 	$(VENV)/bin/immobilize plot $(DEMO_PART) --grasps $(dir $(DEMO_PICTURE))force.jsonl --top 6 \
 	  -o $(dir $(DEMO_PICTURE))force-grasps.svg
 	@echo "the first six force-closure grasps: $(CURDIR)/$(dir $(DEMO_PICTURE))force-grasps.svg"
+	$(VENV)/bin/immobilize enumerate $(DEMO_PART) --kind second-order -o $(dir $(DEMO_PICTURE))second-order.jsonl
+	$(VENV)/bin/immobilize plot $(DEMO_PART) --grasps $(dir $(DEMO_PICTURE))second-order.jsonl --top 6 \
+	  -o $(dir $(DEMO_PICTURE))second-order-grasps.svg
+	@echo "the first six second-order grasps: $(CURDIR)/$(dir $(DEMO_PICTURE))second-order-grasps.svg"
 
 # The browser test (tests/test_report_browser.py) opens report.html in Debian's chromium.
 # Installed once (about 30 s); a machine that has it skips this. Needs root and apt, as
