@@ -183,20 +183,19 @@ fn cross<R: Ring>(p: &[R; 2], q: &[R; 2]) -> R {
     det2(&p[0], &p[1], &q[0], &q[1])
 }
 
-/// `Some(verdict)` when every sign it needs is certain in `R`.
-fn csu_eval<R: Ring>(s: [Seg; 3]) -> Option<bool> {
-    let a: Vec<[R; 2]> = s.iter().map(|g| pt::<R>(g.a)).collect();
-    let b: Vec<[R; 2]> = s.iter().map(|g| pt::<R>(g.b)).collect();
-    let d: Vec<[R; 2]> = (0..3).map(|i| sub(&b[i], &a[i])).collect();
+/// The circuit weights `l` of three directions and whether the normals positively span
+/// the plane with triangular supporting lines through `a` (`Some((verdict, sign of l))`
+/// when every sign it needs is certain in `R`).
+fn circuit_eval<R: Ring>(a: &[[R; 2]; 3], d: &[[R; 2]; 3]) -> Option<(bool, Sign, [R; 3])> {
     // Normals positively span the plane: the circuit weights share one sign.
     let l = [cross(&d[1], &d[2]), cross(&d[2], &d[0]), cross(&d[0], &d[1])];
     let s0 = l[0].certain_sign()?;
     if s0.is_zero() {
-        return Some(false);
+        return Some((false, s0, l));
     }
     for li in &l[1..] {
         if li.certain_sign()? != s0 {
-            return Some(false);
+            return Some((false, s0, l));
         }
     }
     // Triangular: sum l_i c_i has the sign opposite to the weights (c_i = n_i . a_i).
@@ -204,7 +203,16 @@ fn csu_eval<R: Ring>(s: [Seg; 3]) -> Option<bool> {
     for i in 0..3 {
         total = total.add(&l[i].mul(&cross(&d[i], &a[i])));
     }
-    if total.certain_sign()?.times(s0) != Sign::Negative {
+    Some((total.certain_sign()?.times(s0) == Sign::Negative, s0, l))
+}
+
+/// `Some(verdict)` when every sign it needs is certain in `R`.
+fn csu_eval<R: Ring>(s: [Seg; 3]) -> Option<bool> {
+    let a: [[R; 2]; 3] = s.map(|g| pt::<R>(g.a));
+    let b: [[R; 2]; 3] = s.map(|g| pt::<R>(g.b));
+    let d: [[R; 2]; 3] = [0, 1, 2].map(|i| sub(&b[i], &a[i]));
+    let (ok, s0, l) = circuit_eval(&a, &d)?;
+    if !ok {
         return Some(false);
     }
     // Open slabs: the parallelogram s(e0) n s(e1), projected on d2, meets (d2.a2, d2.b2).
@@ -247,21 +255,7 @@ fn circuit_triangular(s: [Seg; 3]) -> bool {
     fn eval<R: Ring>(s: [Seg; 3]) -> Option<bool> {
         let a: [[R; 2]; 3] = s.map(|g| pt::<R>(g.a));
         let d: [[R; 2]; 3] = [0, 1, 2].map(|i| sub(&pt::<R>(s[i].b), &a[i]));
-        let l = [cross(&d[1], &d[2]), cross(&d[2], &d[0]), cross(&d[0], &d[1])];
-        let s0 = l[0].certain_sign()?;
-        if s0.is_zero() {
-            return Some(false);
-        }
-        for li in &l[1..] {
-            if li.certain_sign()? != s0 {
-                return Some(false);
-            }
-        }
-        let mut total = R::from_f64(0.0);
-        for i in 0..3 {
-            total = total.add(&l[i].mul(&cross(&d[i], &a[i])));
-        }
-        Some(total.certain_sign()?.times(s0) == Sign::Negative)
+        Some(circuit_eval(&a, &d)?.0)
     }
     eval::<Approx>(s).unwrap_or_else(|| eval::<Dyadic>(s).expect("the exact kernel always decides"))
 }
@@ -2199,7 +2193,7 @@ mod tests {
         );
         parts.push(comb);
         parts.push(Polygon::new(vec![[0.0, 0.0], [3.0, 0.0], [3.0, 1.0], [1.0, 1.0], [1.0, 3.0], [0.0, 3.0]]).unwrap());
-        // a U (a slot whose walls pinch), a T, and a cross
+        // a U (each arm pinched between its own walls), a T, and a cross
         parts.push(Polygon::new(vec![[0.0, 0.0], [5.0, 0.0], [5.0, 4.0], [3.0, 4.0], [3.0, 1.0], [2.0, 1.0], [2.0, 4.0], [0.0, 4.0]]).unwrap());
         parts.push(Polygon::new(vec![[0.0, 3.0], [0.0, 4.0], [5.0, 4.0], [5.0, 3.0], [3.0, 3.0], [3.0, 0.0], [2.0, 0.0], [2.0, 3.0]]).unwrap());
         parts.push(Polygon::new(vec![[1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [3.0, 1.0], [3.0, 2.0], [2.0, 2.0], [2.0, 3.0], [1.0, 3.0], [1.0, 2.0], [0.0, 2.0], [0.0, 1.0], [1.0, 1.0]]).unwrap());
