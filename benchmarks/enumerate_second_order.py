@@ -66,6 +66,27 @@ def saw(teeth: int) -> Polygon:
     return Polygon(np.array(v))
 
 
+def lemma65_ranges(part: Polygon) -> int:
+    """How many (concave vertex, edge) candidates the angular ranges of the Lemma 6.5 search
+    hold: edges whose inward normal lies strictly inside the vertex's cone (doubles; a
+    measurement, not a decision)."""
+    v = np.asarray(part.vertices, float)
+    n = len(v)
+    d = np.roll(v, -1, axis=0) - v
+    if part.orientation == "cw":
+        d = -d
+    nrm = np.c_[-d[:, 1], d[:, 0]]
+    total = 0
+    for k in part.concave_vertices.tolist():
+        a, b = ((k - 1) % n, k) if part.orientation == "ccw" else (k, (k - 1) % n)
+        u1, u2 = -nrm[a], -nrm[b]
+        s = np.sign(u1[0] * u2[1] - u1[1] * u2[0])
+        inside = ((np.sign(u1[0] * nrm[:, 1] - u1[1] * nrm[:, 0]) == s)
+                  & (np.sign(nrm[:, 0] * u2[1] - nrm[:, 1] * u2[0]) == s))
+        total += int(inside.sum())
+    return total
+
+
 def bound(n: int, k: int) -> float:
     return n * n * math.log2(n) ** 3 + k
 
@@ -76,6 +97,7 @@ def measure(part: Polygon, write_up_to: int, loop: bool) -> dict:
     t_count = time.perf_counter() - t0
     k = sum(counts.values())
     row = {"n": part.n, "concave": len(part.concave_vertices), "counts": counts, "results": k,
+           "lemma65_range_candidates": lemma65_ranges(part),
            "count_seconds": round(t_count, 4),
            "count_ns_per_bound_unit": round(1e9 * t_count / bound(part.n, k), 4)}
     if k <= write_up_to:
