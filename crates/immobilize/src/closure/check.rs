@@ -1,6 +1,6 @@
 //! The verdicts for one grasp: validation, form and force closure, second order, margin.
 
-use super::margin::margin;
+use crate::enumerate::form_region::placement_margin;
 use super::positive_span::{positive_span, spans, Separator};
 use super::second_order::{second_order_immobile, SecondOrderMethod};
 use crate::kernel::{Dyadic, ExactParam, Sign};
@@ -37,7 +37,8 @@ pub struct GraspVerdict {
     pub force_certificate: Option<[Dyadic; 3]>,
     pub second_order: Option<bool>,
     pub second_order_method: Option<SecondOrderMethod>,
-    /// Only for form-closure grasps (see [`super::margin`]).
+    /// Only for form-closure grasps: the exact robustness radius of the placement (see
+    /// [`crate::enumerate::form_region::placement_margin`]).
     pub margin: Option<f64>,
 }
 
@@ -137,7 +138,7 @@ pub fn check_valid_grasp(
         let (ok, how) = second_order_immobile(&ws);
         (Some(ok), Some(how))
     };
-    let margin = if opts.margin && form_closure { Some(margin(part, fingers, &ws)) } else { None };
+    let margin = if opts.margin && form_closure { Some(placement_margin(part, fingers)) } else { None };
     GraspVerdict {
         form_closure,
         form_certificate,

@@ -7,12 +7,12 @@
 //! - Second-order immobility (thesis section 2.2): the Rimon-Burdick test on the
 //!   curvature form of the contacts, and the CSU condition (Lemma 2.3) for three fingers
 //!   on three edges; see [`second_order`].
-//! - [`margin`]: how far every edge finger may slide along its edge, in the part's length
-//!   unit, with the grasp staying in form closure.
+//! - The margin: how far every edge finger may slide along its edge, in the part's length
+//!   unit, with the grasp staying in form closure
+//!   ([`crate::enumerate::form_region::placement_margin`]).
 
 mod batch;
 mod check;
-pub mod margin;
 pub mod positive_span;
 pub mod second_order;
 

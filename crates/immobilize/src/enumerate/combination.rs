@@ -45,19 +45,19 @@ use crate::wrench::WrenchSet;
 
 /// One force direction of a combination with its torque range.
 #[derive(Clone, Copy)]
-struct Normal<R> {
-    n: [R; 2],
-    lo: R,
-    hi: R,
+pub(crate) struct Normal<R> {
+    pub(crate) n: [R; 2],
+    pub(crate) lo: R,
+    pub(crate) hi: R,
     /// Index of the feature (in the combination) it belongs to.
-    owner: usize,
-    edge: bool,
+    pub(crate) owner: usize,
+    pub(crate) edge: bool,
     /// The edge whose normal this is: equal lines have equal normals, known without
     /// arithmetic (two fingers on one edge, a vertex and its incident edge).
-    line: usize,
+    pub(crate) line: usize,
 }
 
-fn normals<R: Ring>(part: &Polygon, features: &[Feature]) -> Vec<Normal<R>> {
+pub(crate) fn normals<R: Ring>(part: &Polygon, features: &[Feature]) -> Vec<Normal<R>> {
     let nverts = part.len();
     let sigma = part.sigma();
     let line = |i: usize| -> ([R; 2], R, R) {
@@ -95,11 +95,11 @@ fn normals<R: Ring>(part: &Polygon, features: &[Feature]) -> Vec<Normal<R>> {
 }
 
 /// A circuit of the normals: positive weights on its members, force sum zero.
-struct Circuit<R> {
-    members: Vec<(usize, R)>,
+pub(crate) struct Circuit<R> {
+    pub(crate) members: Vec<(usize, R)>,
 }
 
-fn weighted<R: Ring>(c: &Circuit<R>, val: impl Fn(usize) -> R) -> R {
+pub(crate) fn weighted<R: Ring>(c: &Circuit<R>, val: impl Fn(usize) -> R) -> R {
     let mut acc = R::from_f64(0.0);
     for (j, w) in &c.members {
         acc = acc.add(&w.mul(&val(*j)));
@@ -108,7 +108,7 @@ fn weighted<R: Ring>(c: &Circuit<R>, val: impl Fn(usize) -> R) -> R {
 }
 
 /// The circuits, or `None` when the filter cannot decide a sign.
-fn circuits<R: Ring>(ns: &[Normal<R>]) -> Option<Vec<Circuit<R>>> {
+pub(crate) fn circuits<R: Ring>(ns: &[Normal<R>]) -> Option<Vec<Circuit<R>>> {
     let k = ns.len();
     let cross = |i: usize, j: usize| det2(&ns[i].n[0], &ns[i].n[1], &ns[j].n[0], &ns[j].n[1]);
     let mut par = vec![false; k * k];

@@ -1052,7 +1052,7 @@ fn grasp(part: &Polygon, t: &Table, mu: &ExactParam, pairs: &PairSet, h: &Hit, w
         };
         sort_fingers(padded(self::witness(part, t, mu, &p), t.features[extra as usize]))
     };
-    FormGrasp { features, redundant: h.redundant, witness, meet: None }
+    FormGrasp { features, redundant: h.redundant, witness, meet: None, region: None }
 }
 
 /// Every extreme separating ray of a pair that does not close (its exact positive-span

@@ -96,7 +96,7 @@ pub fn enumerate_four_edges(
     let mut out = |f: [Feature; 4]| -> std::io::Result<()> {
         debug_assert!(table.admits(&f), "{f:?}");
         let witness = if witnesses { table.witness(&f) } else { Vec::new() };
-        emit(FormGrasp { features: f.to_vec(), redundant: false, witness, meet: None })
+        emit(FormGrasp { features: f.to_vec(), redundant: false, witness, meet: None, region: None })
     };
     // Per pair (a, b): third edges making a negative / positive triple.
     for a in 0..n {

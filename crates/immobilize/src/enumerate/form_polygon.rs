@@ -54,6 +54,8 @@ pub struct FormGrasp {
     pub witness: Vec<Finger>,
     /// Second-order records: where the normals of the witness meet, and the room there is.
     pub meet: Option<Box<super::second_order_polygon::Meet>>,
+    /// Ranked form-closure records: the most robust region, whose centre is the witness.
+    pub region: Option<Box<super::form_region::Region>>,
 }
 
 /// Options of the form-closure enumeration.
@@ -285,7 +287,7 @@ fn run(
                         continue;
                     }
                     let witness = if opts.witnesses { table.witness(&ms) } else { Vec::new() };
-                    emit(FormGrasp { features: ms, redundant, witness, meet: None })?;
+                    emit(FormGrasp { features: ms, redundant, witness, meet: None, region: None })?;
                 }
             }
             if !progress(done, total) {
@@ -375,7 +377,7 @@ fn run_walks(
                         if h.redundant && !opts.include_redundant {
                             continue;
                         }
-                        emit(FormGrasp { features: ms.to_vec(), redundant: h.redundant, witness: Vec::new(), meet: None })?;
+                        emit(FormGrasp { features: ms.to_vec(), redundant: h.redundant, witness: Vec::new(), meet: None, region: None })?;
                     }
                 }
                 if !progress(done, total) {

@@ -7,6 +7,7 @@
 pub mod combination;
 pub mod force_polygon;
 pub mod form_four_edges;
+pub mod form_region;
 pub mod form_polygon;
 pub mod form_rectilinear;
 pub mod form_walk;
@@ -21,6 +22,7 @@ pub use form_polygon::{
     combination_type, count_form_polygon, count_form_polygon_progress, enumerate_form_polygon,
     enumerate_form_polygon_batched, FormGrasp, FormOptions,
 };
+pub use form_region::{best_region, placement_margin, rank_form_polygon, region_holds, RankOptions, Region};
 pub use second_order_polygon::{
     admits_second_order, count_second_order_polygon_progress, enumerate_second_order_polygon,
     enumerate_second_order_polygon_batched, second_order_witness, Meet, SecondOrderOptions, Via,

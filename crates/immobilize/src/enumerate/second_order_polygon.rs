@@ -1178,7 +1178,7 @@ fn clearance(part: &Polygon, witness: &[Finger]) -> f64 {
 fn triple_grasp(g: &Geometry<'_>, tr: [usize; 3], witnesses: bool) -> FormGrasp {
     let features = tr.iter().map(|&e| Feature::Edge(e)).collect();
     if !witnesses {
-        return FormGrasp { features, redundant: false, witness: Vec::new(), meet: None };
+        return FormGrasp { features, redundant: false, witness: Vec::new(), meet: None, region: None };
     }
     let s = [g.segs[tr[0]], g.segs[tr[1]], g.segs[tr[2]]];
     let o = s[0].a;
@@ -1214,7 +1214,7 @@ fn triple_grasp(g: &Geometry<'_>, tr: [usize; 3], witnesses: bool) -> FormGrasp 
         .fold(f64::INFINITY, f64::min)
         .max(0.0);
     let meet = Meet { via: Via::Concurrent, point, area: region_area(&hp), radius, clearance: clear };
-    FormGrasp { features, redundant: false, witness, meet: Some(Box::new(meet)) }
+    FormGrasp { features, redundant: false, witness, meet: Some(Box::new(meet)), region: None }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1774,7 +1774,7 @@ fn vertex_types_loop(g: &Geometry<'_>, max_fingers: usize) -> (Vec<Cand>, Vec<Ca
 fn cand_grasp(g: &Geometry<'_>, c: &Cand, form: &[(Vec<Feature>, Vec<Finger>)], witnesses: bool) -> FormGrasp {
     let features = c.features().to_vec();
     if !witnesses {
-        return FormGrasp { features, redundant: false, witness: Vec::new(), meet: None };
+        return FormGrasp { features, redundant: false, witness: Vec::new(), meet: None, region: None };
     }
     let nan = f64::NAN;
     let (witness, via, point, area, radius) = match c.src {
@@ -1856,6 +1856,7 @@ fn cand_grasp(g: &Geometry<'_>, c: &Cand, form: &[(Vec<Feature>, Vec<Finger>)], 
         redundant: false,
         witness,
         meet: Some(Box::new(Meet { via, point, area, radius, clearance: clear })),
+        region: None,
     }
 }
 
