@@ -244,11 +244,32 @@ def report(part: str, mu: str | None, output: str, max_rows: int | None,
 @click.option("--max-fingers", type=click.IntRange(2, 4), default=None,
               help="At most 4 for form closure (default 4), 3 for force closure and second "
                    "order (default 3).")
+@click.option("--rank", type=click.Choice(["margin"]), default=None,
+              help="Form closure: give each combination its most robust region (an interval "
+                   "per edge finger; records get \"margin\" and \"region\", the witness is "
+                   "the region's centre) and list the best first.")
+@click.option("--top", type=click.IntRange(min=0), default=None, metavar="K",
+              help="With --rank margin: only the K most robust combinations (the others are "
+                   "cut by bounds, not ranked).")
+@click.option("--min-margin", type=float, default=None, metavar="M",
+              help="With --rank margin: only combinations whose margin is at least M "
+                   "(length units).")
 def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None,
-              include_redundant: bool, count_only: bool, max_fingers: int | None) -> None:
+              include_redundant: bool, count_only: bool, max_fingers: int | None,
+              rank: str | None, top: int | None, min_margin: float | None) -> None:
     """Every minimal combination of fingers that immobilizes the part, with a witness."""
     if kind not in ("form", "force", "second-order", "all"):
         raise click.UsageError(f"--kind {kind!r}: expected form, force, second-order or all")
+    if (top is not None or min_margin is not None) and rank is None:
+        raise click.UsageError("--top and --min-margin need --rank margin")
+    if rank is not None:
+        if kind != "form":
+            raise click.UsageError(f"--rank margin is for --kind form, not {kind}")
+        if include_redundant:
+            raise click.UsageError("--rank margin reports minimal combinations only "
+                                   "(no --include-redundant)")
+        if min_margin is not None and not (math.isfinite(min_margin) and min_margin >= 0):
+            raise click.UsageError(f"--min-margin {min_margin}: expected a finite number >= 0")
     if kind == "force" and mu is None:
         raise click.UsageError(f"--kind {kind} needs --mu MU (the friction coefficient)")
     if kind in ("form", "second-order") and mu is not None:
@@ -274,6 +295,11 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
         counts = {}
         try:
             for k, m in jobs:
+                if rank is not None:
+                    counts.update(polygon.count(k, max_fingers=fingers[k], progress=progress,
+                                                top=top, min_margin=min_margin
+                                                if min_margin is not None else 0.0))
+                    continue
                 counts.update(polygon.count(k, mu=m, include_redundant=include_redundant,
                                             max_fingers=fingers[k], progress=progress))
         finally:
@@ -292,7 +318,8 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
             written += polygon.write_grasps(output, kind=k, mu=m, format=fmt,
                                             include_redundant=include_redundant,
                                             max_fingers=fingers[k], progress=progress,
-                                            append=len(jobs) > 1)
+                                            append=len(jobs) > 1, rank=rank, top=top,
+                                            min_margin=min_margin)
     except OSError as exc:
         if isinstance(exc, BrokenPipeError):
             raise
@@ -302,6 +329,91 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
             click.echo("", err=True)
     if output is not None:
         click.echo(f"wrote {written} records to {output}", err=True)
+
+
+@cli.command()
+@_PART
+@_reader_options
+@click.option("--epsilon", "-e", "epsilon", type=float, required=True, metavar="E",
+              help="Patch length, in the part's length unit: each edge is cut into closed "
+                   "patches of length E from its start vertex (a shorter last piece is "
+                   "dropped).")
+@click.option("--format", "fmt", type=click.Choice(["jsonl", "csv"]), default="jsonl",
+              show_default=True, help="Record format.")
+@click.option("--output", "-o", "output", default=None, metavar="FILE",
+              help="Write records to FILE instead of standard output.")
+@click.option("--count", "count_only", is_flag=True,
+              help="Print counts per combination type instead of records.")
+@click.option("--max-fingers", type=click.IntRange(2, 4), default=4, show_default=True,
+              help="At most this many fingers.")
+@click.option("--plot", "picture", default=None, metavar="FILE",
+              help="Also draw the part with its --top most robust grasps and their "
+                   "intervals (SVG or PNG by extension).")
+@click.option("--top", type=click.IntRange(min=1), default=6, show_default=True, metavar="K",
+              help="How many grasps --plot draws.")
+def regions(part: str, epsilon: float, fmt: str, output: str | None, count_only: bool,
+            max_fingers: int, picture: str | None, top: int) -> None:
+    """Every independent form-closure region made of edge patches (thesis chapter 7).
+
+    A record is a minimal form-closure combination with one patch per edge finger such
+    that every placement of the fingers anywhere in their patches (vertex fingers at
+    their vertex) holds the part, decided exactly.
+    """
+    if not (math.isfinite(epsilon) and epsilon > 0):
+        raise click.UsageError(f"--epsilon {epsilon}: expected a finite patch length > 0")
+    polygon = _read_part(part)
+    progress = _progress_bar() if sys.stderr.isatty() else None
+    try:
+        if count_only:
+            click.echo(json.dumps(polygon.count_regions(epsilon, max_fingers=max_fingers,
+                                                        progress=progress)))
+        else:
+            sys.stdout.flush()
+            n = polygon.write_regions(output, epsilon=epsilon, format=fmt,
+                                      max_fingers=max_fingers, progress=progress)
+            if output is not None:
+                click.echo(f"wrote {n} records to {output}", err=True)
+    except OSError as exc:
+        if isinstance(exc, BrokenPipeError):
+            raise
+        raise _OutputError(str(exc)) from None
+    finally:
+        if progress is not None:
+            click.echo("", err=True)
+    if picture is not None:
+        _plot_best(polygon, picture, top, max_fingers)
+
+
+def _plot_best(polygon: Polygon, picture: str, top: int, max_fingers: int) -> None:
+    """Draw the part with its ``top`` most robust grasps and their intervals."""
+    from immobilize.plot import PICTURE_SUFFIXES, write_picture
+    from immobilize.records import GraspRecord
+
+    suffix = Path(picture).suffix.lower()
+    if suffix not in PICTURE_SUFFIXES:
+        raise _OutputError(f"{picture}: cannot write {suffix or 'suffix-less'} pictures; "
+                           "use .svg or .png")
+    rows = polygon.enumerate("form", max_fingers=max_fingers, rank="margin", top=top)
+    records = []
+    for row in rows:
+        names = Polygon.feature_names(row)
+        witness, region = [], []
+        for j, name in zip(range(len(names)), names):  # (`enumerate` is the command here)
+            if name.startswith("v"):
+                witness.append({"feature": name})
+                region.append({"feature": name})
+            else:
+                witness.append({"feature": name, "t": float(row["t"][j])})
+                region.append({"feature": name, "t_min": float(row["t_min"][j]),
+                               "t_max": float(row["t_max"][j])})
+        records.append(GraspRecord.from_dict({
+            "kind": "form", "features": names, "witness": witness,
+            "margin": float(row["margin"]), "region": region}))
+    try:
+        write_picture(picture, polygon, [], grasps=records, title="most robust grasps")
+    except OSError as exc:
+        raise _OutputError(f"{picture}: cannot write file: {exc.strerror or exc}") from None
+    click.echo(f"wrote {picture} ({len(records)} most robust grasps)", err=True)
 
 
 def _progress_bar():

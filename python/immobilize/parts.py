@@ -13,6 +13,7 @@ arguments, calls the core in one line and converts the result back.
 
 from __future__ import annotations
 
+import math
 import os
 from fractions import Fraction
 from typing import Iterable
@@ -304,7 +305,9 @@ class Polygon:
     # ------------------------------------------------------------------ enumeration
 
     def enumerate(self, kind: str = "form", *, mu=None, include_redundant: bool = False,
-                  max_fingers: int | None = None, algorithm: str = "auto") -> np.ndarray:
+                  max_fingers: int | None = None, algorithm: str = "auto",
+                  rank: str | None = None, top: int | None = None,
+                  min_margin: float | None = None) -> np.ndarray:
         """Every minimal combination of fingers that can immobilize the part.
 
         Parameters
@@ -341,6 +344,20 @@ class Polygon:
             ``"auto"`` picks the fastest exact routine per combination type;
             ``"loop"`` decides every candidate multiset (the brute-force baseline, for
             comparisons).
+        rank : {None, "margin"}
+            ``"margin"`` (form closure only): give each combination its most robust
+            region (an interval per edge finger inside which every placement holds the
+            part, the smallest half-width as large as possible) and return the rows best
+            first (largest margin; ties by fewer fingers, then features). The array then
+            has the fields ``margin`` (the smallest half-width, in the part's length unit;
+            the bounding-box diagonal for vertex fingers only), ``t_min`` and ``t_max``
+            (float64, 4; NaN for vertex fingers), and ``t`` is the region's centre (the
+            recommended placement). See :meth:`region`.
+        top : int, optional
+            Keep only the ``top`` best rows (implies ``rank="margin"``); combinations
+            that cannot enter are cut by bounds, not ranked.
+        min_margin : float, optional
+            Keep only rows whose margin is at least this (implies ``rank="margin"``).
 
         Returns
         -------
@@ -364,11 +381,14 @@ class Polygon:
         (5, ['e0', 'e5', 'v3'])
         """
         k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
-        raw = self._core.enumerate_form(include_redundant, k, True, _fast(algorithm), mu_core, so)
-        return _rows(raw, so)
+        r = _rank(kind, rank, top, min_margin, include_redundant)
+        raw = self._core.enumerate_form(include_redundant, k, True, _fast(algorithm), mu_core, so, *r)
+        return _rows(raw, so, r[0])
 
     def iter_enumerate(self, kind: str = "form", *, mu=None, batch_size: int = 65536,
-                       include_redundant: bool = False, max_fingers: int | None = None):
+                       include_redundant: bool = False, max_fingers: int | None = None,
+                       rank: str | None = None, top: int | None = None,
+                       min_margin: float | None = None):
         """:meth:`enumerate` as an iterator of structured-array batches, for results too
         large to hold at once.
 
@@ -393,14 +413,16 @@ class Polygon:
         5
         """
         k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
+        r = _rank(kind, rank, top, min_margin, include_redundant)
         if int(batch_size) < 1:
             raise InvalidGraspError(f"batch_size {batch_size!r}: expected a positive integer",
                                     kind="bad-batch-size")
-        for raw in self._core.iter_form(include_redundant, k, int(batch_size), mu_core, so):
-            yield _rows(raw, so)
+        for raw in self._core.iter_form(include_redundant, k, int(batch_size), mu_core, so, *r):
+            yield _rows(raw, so, r[0])
 
     def count(self, kind: str = "form", *, mu=None, include_redundant: bool = False,
-              max_fingers: int | None = None, algorithm: str = "auto", progress=None) -> dict:
+              max_fingers: int | None = None, algorithm: str = "auto", progress=None,
+              top: int | None = None, min_margin: float | None = None) -> dict:
         """Number of combinations per combination type, without building witnesses.
 
         Counts come from sorted-list products and walk counters, never one record at a
@@ -413,18 +435,24 @@ class Polygon:
             ``{"form": {"4e": 123, "1v+2e": 4, "4e(1x2)": 7, ...}}`` (``{"force": ...}``
             for ``kind="force"``); ``(1x2)`` marks one edge carrying two fingers.
 
+        ``min_margin`` (form closure) counts only the combinations whose most robust
+        region (:meth:`region`) has at least that margin, ``top`` only the ``top`` most
+        robust ones (see :meth:`enumerate`); these are ranked, one region each.
+
         Examples
         --------
         >>> Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]]).count()
         {'form': {'1v+2e': 1, '4e': 4}}
         """
         k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
+        r = _rank(kind, None, top, min_margin, include_redundant)
         return {kind: dict(self._core.count_form(include_redundant, k, _fast(algorithm), progress,
-                                                 mu_core, so))}
+                                                 mu_core, so, *r))}
 
     def write_grasps(self, path=None, *, kind: str = "form", mu=None, format: str = "jsonl",
                      include_redundant: bool = False, max_fingers: int | None = None,
-                     progress=None, append: bool = False) -> int:
+                     progress=None, append: bool = False, rank: str | None = None,
+                     top: int | None = None, min_margin: float | None = None) -> int:
         """Stream every combination as FORMATS.md records to a file (or standard output).
 
         The engine writes the records itself, as they are found, so memory stays flat.
@@ -438,6 +466,9 @@ class Polygon:
             Called as ``progress(done, total)`` (work units) between chunks.
         append : bool
             Append to ``path`` instead of replacing it.
+        rank, top, min_margin
+            As in :meth:`enumerate`: ranked records carry ``"margin"`` and ``"region"``
+            and come best first (they are ranked in memory before writing).
 
         Returns
         -------
@@ -445,11 +476,148 @@ class Polygon:
             Number of records written.
         """
         k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
+        r = _rank(kind, rank, top, min_margin, include_redundant)
         if format not in ("jsonl", "csv"):
             raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
         target = None if path is None else os.fspath(path)
         return self._core.write_form(target, format, include_redundant, k, progress, mu_core,
-                                     append, so)
+                                     append, so, *r)
+
+    # ------------------------------------------------------------------ regions
+
+    def region(self, features) -> dict | None:
+        """The most robust independent region of a form-closure combination.
+
+        Every edge finger gets a closed interval of its edge such that any placement
+        with each finger inside its interval (vertex fingers at their vertex) holds the
+        part in form closure; the smallest half-width (the *margin*, in the part's length
+        unit) is as large as the engine's search finds (docs/theory.md, "Independent
+        regions"). That the region holds is decided exactly.
+
+        Parameters
+        ----------
+        features : list of str
+            Feature names such as ``["e0", "e5", "v3"]``.
+
+        Returns
+        -------
+        dict or None
+            ``{"margin": m, "region": [{"feature": "e0", "t_min": .., "t_max": ..},
+            {"feature": "v3"}, ...], "witness": [Finger, ...]}`` (the witness is the
+            region's centre), or None when the combination admits no form closure.
+
+        Examples
+        --------
+        >>> part = Polygon([[0, 0], [4, 0], [4, 4], [0, 4]])
+        >>> r = part.region(["e0", "e1", "e2", "e3"])
+        >>> 0.99 < r["margin"] < 1.0
+        True
+        """
+        items = _feature_items(features)
+        with core_errors():
+            raw = self._core.region(items)
+        if raw is None:
+            return None
+        margin, intervals = raw
+        names = list(features)
+        region, witness = [], []
+        for name, iv in zip(names, intervals):
+            if iv is None:
+                region.append({"feature": name})
+                witness.append(Finger.vertex(int(name[1:])))
+            else:
+                region.append({"feature": name, "t_min": iv[0], "t_max": iv[1]})
+                witness.append(Finger.edge(int(name[1:]), iv[0] + 0.5 * (iv[1] - iv[0])))
+        return {"margin": float(margin), "region": region, "witness": witness}
+
+    def region_holds(self, features, intervals) -> bool:
+        """Exactly: does every placement inside the closed intervals hold the part?
+
+        Parameters
+        ----------
+        features : list of str
+        intervals : list
+            One ``(t_min, t_max)`` per edge feature (``0 <= t_min <= t_max <= 1``; an end
+            at 0 or 1 is a finger at the edge's end, pressing along that edge's normal)
+            and ``None`` per vertex feature.
+
+        Examples
+        --------
+        >>> part = Polygon([[0, 0], [4, 0], [4, 4], [0, 4]])
+        >>> part.region_holds(["e0", "e1", "e2", "e3"], [(0.1, 0.2), (0.6, 0.7)] * 2)
+        True
+        >>> part.region_holds(["e0", "e1", "e2", "e3"], [(0.1, 0.6), (0.6, 0.7)] * 2)
+        False
+        """
+        items = _feature_items(features)
+        ivs = [None if iv is None else (float(iv[0]), float(iv[1])) for iv in intervals]
+        with core_errors():
+            try:
+                return bool(self._core.region_holds(items, ivs))
+            except ValueError as e:
+                raise InvalidGraspError(str(e), kind="bad-interval") from None
+
+    def patch_grid(self, edge: int, epsilon: float) -> np.ndarray:
+        """The patch ends ``t_0 = 0 < t_1 < ... <= 1`` of edge ``edge`` for patch length
+        ``epsilon``: ``t_k = (k * epsilon) / length`` in doubles, ``length =
+        sqrt(dx*dx + dy*dy)``; a last piece shorter than ``epsilon`` is dropped."""
+        try:
+            return self._core.patch_grid(int(edge), float(epsilon))
+        except ValueError as e:
+            raise InvalidGraspError(str(e), kind="bad-epsilon") from None
+
+    def regions(self, epsilon: float, *, max_fingers: int = 4) -> np.ndarray:
+        """Every independent form-closure region made of edge patches of length
+        ``epsilon`` (thesis chapter 7).
+
+        Each edge is cut into closed patches of length ``epsilon`` from its start vertex
+        (:meth:`patch_grid`). A row is a minimal form-closure combination with at least
+        one edge finger and one patch per edge finger (two fingers on one edge: patches
+        ``p <= p'``) such that every placement with each finger anywhere in its patch
+        holds the part, decided exactly. This covers the thesis' patch quadruples,
+        (concave vertex, two patches) and (two concave vertices, patch), and every other
+        minimal combination type.
+
+        Returns
+        -------
+        numpy.ndarray
+            Structured array (:data:`REGION_DTYPE`): ``features``, ``is_vertex``,
+            ``patch`` (int64, 4; -1 for vertices and padding), ``t_min``, ``t_max``
+            (float64, 4) and ``fingers``; combinations in the order of
+            :meth:`enumerate`, patches in increasing order.
+
+        Examples
+        --------
+        >>> part = Polygon([[0, 0], [4, 0], [4, 4], [0, 4]])
+        >>> len(part.regions(1.0))
+        18
+        """
+        eps = _epsilon(epsilon)
+        with core_errors():
+            raw = self._core.patch_regions(eps, _max_fingers(max_fingers))
+        out = np.zeros(len(raw["fingers"]), dtype=REGION_DTYPE)
+        for name in REGION_DTYPE.names:
+            out[name] = raw[name]
+        return out
+
+    def count_regions(self, epsilon: float, *, max_fingers: int = 4, progress=None) -> dict:
+        """Number of :meth:`regions` rows per combination type, counted without
+        listing them: ``{"region": {"4e": 120, "1v+2e": 8, ...}}``."""
+        eps = _epsilon(epsilon)
+        with core_errors():
+            return {"region": dict(self._core.count_patch_regions(eps, _max_fingers(max_fingers),
+                                                                  progress))}
+
+    def write_regions(self, path=None, *, epsilon: float, format: str = "jsonl",
+                      max_fingers: int = 4, progress=None) -> int:
+        """Stream :meth:`regions` as records (docs/formats.md, region records) to a file
+        or standard output; returns the number of records."""
+        eps = _epsilon(epsilon)
+        if format not in ("jsonl", "csv"):
+            raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
+        target = None if path is None else os.fspath(path)
+        return self._core.write_patch_regions(target, eps, format, _max_fingers(max_fingers),
+                                              progress)
 
     def witness(self, features, mu=None, kind: str | None = None) -> list[Finger] | None:
         """An exact form-closure placement for a combination (force closure with
@@ -543,6 +711,13 @@ class Polygon:
 GRASP_DTYPE = np.dtype([("features", np.int64, (4,)), ("is_vertex", np.bool_, (4,)),
                         ("t", np.float64, (4,)), ("fingers", np.uint8), ("redundant", np.bool_),
                         ("t_rounded", np.bool_)])
+#: Rows of ``enumerate(..., rank="margin")``: the most robust region of each combination.
+RANKED_DTYPE = np.dtype(GRASP_DTYPE.descr + [
+    ("margin", np.float64), ("t_min", np.float64, (4,)), ("t_max", np.float64, (4,))])
+#: Rows of :meth:`Polygon.regions`: one holding patch combination each.
+REGION_DTYPE = np.dtype([("features", np.int64, (4,)), ("is_vertex", np.bool_, (4,)),
+                         ("patch", np.int64, (4,)), ("t_min", np.float64, (4,)),
+                         ("t_max", np.float64, (4,)), ("fingers", np.uint8)])
 SECOND_ORDER_DTYPE = np.dtype(GRASP_DTYPE.descr + [
     ("via", "U18"), ("meet", np.float64, (2,)), ("region_area", np.float64),
     ("region_radius", np.float64), ("clearance", np.float64)])
@@ -551,12 +726,15 @@ _SECOND_ORDER_FIELDS = ("meet", "region_area", "region_radius", "clearance")
 VIA_NAMES = np.array(["concurrent-normals", "pinch", "form-closure"])
 
 
-def _rows(raw, second_order: bool) -> np.ndarray:
+def _rows(raw, second_order: bool, ranked: bool = False) -> np.ndarray:
     """The structured array of one batch of core columns."""
-    out = np.zeros(len(raw["fingers"]), dtype=SECOND_ORDER_DTYPE if second_order else GRASP_DTYPE)
+    dtype = SECOND_ORDER_DTYPE if second_order else RANKED_DTYPE if ranked else GRASP_DTYPE
+    out = np.zeros(len(raw["fingers"]), dtype=dtype)
     names = ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded")
     if second_order and len(out):
         names += _SECOND_ORDER_FIELDS
+    if ranked and len(out):
+        names += ("margin", "t_min", "t_max")
     for name in names:
         out[name] = raw[name]
     if second_order and len(out):
@@ -594,6 +772,51 @@ def _job(kind: str, mu, max_fingers, include_redundant: bool = False) -> tuple[i
         return k, mu_to_core(m), False
     raise InvalidGraspError(f"kind {kind!r}: expected 'form', 'force' or 'second-order'",
                             kind="bad-kind")
+
+
+def _rank(kind: str, rank, top, min_margin, include_redundant: bool) -> tuple[bool, int | None, float | None]:
+    """Validated (rank?, top, min_margin) for the core."""
+    if rank not in (None, "margin"):
+        raise InvalidGraspError(f"rank {rank!r}: expected 'margin'", kind="bad-rank")
+    ranked = rank == "margin" or top is not None or min_margin is not None
+    if not ranked:
+        return False, None, None
+    if kind != "form":
+        raise InvalidGraspError(f"ranking by margin is for kind 'form', not {kind!r}", kind="bad-rank")
+    if include_redundant:
+        raise InvalidGraspError("ranking by margin reports minimal combinations only "
+                                "(no include_redundant)", kind="bad-option")
+    if top is not None and (isinstance(top, bool) or not isinstance(top, (int, np.integer)) or top < 0):
+        raise InvalidGraspError(f"top = {top!r}: expected an integer >= 0", kind="bad-top")
+    if min_margin is not None:
+        try:
+            m = float(min_margin)
+        except (TypeError, ValueError):
+            m = math.nan
+        if not math.isfinite(m) or m < 0:
+            raise InvalidGraspError(f"min_margin = {min_margin!r}: expected a finite number >= 0",
+                                    kind="bad-min-margin")
+        min_margin = m
+    return True, None if top is None else int(top), min_margin
+
+
+def _epsilon(epsilon) -> float:
+    try:
+        e = float(epsilon)
+    except (TypeError, ValueError):
+        e = math.nan
+    if not math.isfinite(e) or e <= 0:
+        raise InvalidGraspError(f"epsilon = {epsilon!r}: expected a finite patch length > 0",
+                                kind="bad-epsilon")
+    return e
+
+
+def _feature_items(features) -> list[tuple[str, int]]:
+    items = []
+    for name in features:
+        f = parse_finger(name if str(name).startswith("v") else f"{name}:1/2")
+        items.append((f.kind, f.index))
+    return items
 
 
 def _fast(algorithm: str) -> bool:

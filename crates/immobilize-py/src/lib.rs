@@ -18,9 +18,9 @@ const BATCH_CHUNK: usize = 1 << 16;
 use immobilize::enumerate::{
     count_force_polygon_progress, count_form_polygon_progress, count_second_order_polygon_progress,
     enumerate_force_polygon_batched, enumerate_form_polygon_batched, enumerate_second_order_polygon_batched,
-    ForceOptions, FormGrasp, FormOptions, SecondOrderOptions,
+    ForceOptions, FormGrasp, FormOptions, RankOptions, SecondOrderOptions,
 };
-use immobilize::io::{RecordFormat, RecordKind, RecordWriter};
+use immobilize::io::{PatchShape, RecordFormat, RecordKind, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
 use immobilize::part::{Feature, Finger, FingerError, Orientation, Polygon as EnginePolygon};
 use immobilize::wrench::WrenchSet;
@@ -324,7 +324,8 @@ impl Polygon {
     /// Every minimal (or, with `include_redundant`, every) form-closure combination of at
     /// most `max_fingers` fingers (force closure with friction `mu = (num, den)` when
     /// given), as flat arrays (see docs/binding-contract.md).
-    #[pyo3(signature = (include_redundant, max_fingers, batch_size, mu=None, second_order=false))]
+    #[pyo3(signature = (include_redundant, max_fingers, batch_size, mu=None, second_order=false, rank=false, top=None, min_margin=None))]
+    #[allow(clippy::too_many_arguments)]
     fn iter_form(
         &self,
         py: Python<'_>,
@@ -333,8 +334,12 @@ impl Polygon {
         batch_size: usize,
         mu: Option<(BigInt, BigInt)>,
         second_order: bool,
+        rank: bool,
+        top: Option<usize>,
+        min_margin: Option<f64>,
     ) -> PyResult<FormBatches> {
-        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true)?;
+        let ranked = rank_options(rank, top, min_margin)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true, ranked)?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Vec<FormGrasp>, String>>(2);
         let part = self.inner.clone();
         let batch_size = batch_size.max(1);
@@ -375,7 +380,7 @@ impl Polygon {
         Ok(FormBatches { rx: std::sync::Mutex::new(rx) })
     }
 
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true, mu=None, second_order=false))]
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true, mu=None, second_order=false, rank=false, top=None, min_margin=None))]
     #[allow(clippy::too_many_arguments)]
     fn enumerate_form<'py>(
         &self,
@@ -386,8 +391,12 @@ impl Polygon {
         fast_routines: bool,
         mu: Option<(BigInt, BigInt)>,
         second_order: bool,
+        rank: bool,
+        top: Option<usize>,
+        min_margin: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, witnesses, fast_routines)?;
+        let ranked = rank_options(rank, top, min_margin)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, witnesses, fast_routines, ranked)?;
         let mut rows: Vec<FormGrasp> = Vec::new();
         py.detach(|| {
             in_fork_safe_pool(|| {
@@ -407,7 +416,7 @@ impl Polygon {
 
     /// Counts of form-closure (with `mu`: force-closure) combinations per combination
     /// type (no witnesses built).
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true, progress=None, mu=None, second_order=false))]
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true, progress=None, mu=None, second_order=false, rank=false, top=None, min_margin=None))]
     #[allow(clippy::too_many_arguments)]
     fn count_form<'py>(
         &self,
@@ -418,8 +427,12 @@ impl Polygon {
         progress: Option<Py<PyAny>>,
         mu: Option<(BigInt, BigInt)>,
         second_order: bool,
+        rank: bool,
+        top: Option<usize>,
+        min_margin: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, false, fast_routines)?;
+        let ranked = rank_options(rank, top, min_margin)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, false, fast_routines, ranked)?;
         let counts = py
             .detach(|| in_fork_safe_pool(|| job.count(&self.inner, |done, total| report(&progress, done, total))))
             .map_err(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))?;
@@ -433,7 +446,7 @@ impl Polygon {
     /// Streams form-closure records to `path` (standard output when None) in `format`
     /// (`"jsonl"` or `"csv"`). `progress(done, total)` is called between chunks with the
     /// number of candidates decided; Ctrl-C stops the run. Returns the records written.
-    #[pyo3(signature = (path, format="jsonl", include_redundant=false, max_fingers=4, progress=None, mu=None, append=false, second_order=false))]
+    #[pyo3(signature = (path, format="jsonl", include_redundant=false, max_fingers=4, progress=None, mu=None, append=false, second_order=false, rank=false, top=None, min_margin=None))]
     #[allow(clippy::too_many_arguments)]
     fn write_form(
         &self,
@@ -446,8 +459,12 @@ impl Polygon {
         mu: Option<(BigInt, BigInt)>,
         append: bool,
         second_order: bool,
+        rank: bool,
+        top: Option<usize>,
+        min_margin: Option<f64>,
     ) -> PyResult<u64> {
-        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true)?;
+        let ranked = rank_options(rank, top, min_margin)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true, ranked)?;
         let fmt = RecordFormat::parse(format)
             .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))?;
         let sink: Box<dyn std::io::Write + Send> = match &path {
@@ -468,6 +485,202 @@ impl Polygon {
                 job.run(&self.inner, |gs| w.form_batch(gs), |done, total| report(&progress, done, total))
             })?;
             w.finish()
+        });
+        match result {
+            Ok(n) => Ok(n),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {
+                Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+                Err(pyo3::exceptions::PyBrokenPipeError::new_err(e.to_string()))
+            }
+            Err(e) => Err(pyo3::exceptions::PyOSError::new_err(e.to_string())),
+        }
+    }
+
+    /// The most robust region of a combination: `(margin, intervals)` with one
+    /// `(t_min, t_max)` or None per feature (in the given order), or None when the
+    /// combination does not admit form closure.
+    fn region<'py>(&self, py: Python<'py>, features: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+        let fs = parse_features(features)?;
+        immobilize::enumerate::validate_features(&self.inner, &fs).map_err(|e| grasp_error(py, &e, None))?;
+        if fs.len() > 8 {
+            return Err(PyValueError::new_err(format!("{} features: at most 8", fs.len())));
+        }
+        let r = py.detach(|| immobilize::enumerate::best_region(&self.inner, &fs, 0.0));
+        match r {
+            None => Ok(py.None()),
+            Some(r) => {
+                let iv = PyList::empty(py);
+                for x in &r.intervals {
+                    match x {
+                        Some((a, b)) => iv.append((*a, *b))?,
+                        None => iv.append(py.None())?,
+                    }
+                }
+                Ok((r.margin, iv).into_pyobject(py)?.into_any().unbind())
+            }
+        }
+    }
+
+    /// Exactly: does every placement with each edge finger in its closed interval hold the
+    /// part? `intervals`: one `(t_min, t_max)` (0 <= t_min <= t_max <= 1) or None per feature.
+    fn region_holds<'py>(
+        &self,
+        py: Python<'py>,
+        features: &Bound<'py, PyAny>,
+        intervals: Vec<Option<(f64, f64)>>,
+    ) -> PyResult<bool> {
+        let fs = parse_features(features)?;
+        immobilize::enumerate::validate_features(&self.inner, &fs).map_err(|e| grasp_error(py, &e, None))?;
+        if fs.len() != intervals.len() {
+            return Err(PyValueError::new_err(format!(
+                "{} features but {} intervals",
+                fs.len(),
+                intervals.len()
+            )));
+        }
+        if fs.len() > 8 {
+            return Err(PyValueError::new_err(format!("{} features: at most 8", fs.len())));
+        }
+        for (k, (f, iv)) in fs.iter().zip(&intervals).enumerate() {
+            match (f, iv) {
+                (Feature::Edge(e), Some((a, b))) => {
+                    if !(a.is_finite() && b.is_finite() && 0.0 <= *a && a <= b && *b <= 1.0) {
+                        return Err(PyValueError::new_err(format!(
+                            "interval {k} (edge e{e}): expected 0 <= t_min <= t_max <= 1, got ({a}, {b})"
+                        )));
+                    }
+                }
+                (Feature::Edge(e), None) => {
+                    return Err(PyValueError::new_err(format!("interval {k}: edge e{e} needs (t_min, t_max)")))
+                }
+                (Feature::Vertex(v), Some(_)) => {
+                    return Err(PyValueError::new_err(format!("interval {k}: vertex v{v} takes None")))
+                }
+                (Feature::Vertex(_), None) => {}
+            }
+        }
+        Ok(py.detach(|| immobilize::enumerate::region_holds(&self.inner, &fs, &intervals)))
+    }
+
+    /// The patch grid of edge `edge` for patch length `epsilon` (t values).
+    fn patch_grid<'py>(&self, py: Python<'py>, edge: usize, epsilon: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        check_epsilon(epsilon)?;
+        if edge >= self.inner.len() {
+            return Err(PyValueError::new_err(format!("edge e{edge}: the part has {} edges", self.inner.len())));
+        }
+        Ok(immobilize::enumerate::patch_grid(&self.inner, edge, epsilon).into_pyarray(py))
+    }
+
+    /// Every holding patch combination for patch length `epsilon` as flat arrays:
+    /// `features`, `is_vertex`, `patch` (-1 for vertices and unused slots), `t_min`,
+    /// `t_max` (NaN there), `fingers`.
+    #[pyo3(signature = (epsilon, max_fingers=4))]
+    fn patch_regions<'py>(&self, py: Python<'py>, epsilon: f64, max_fingers: usize) -> PyResult<Bound<'py, PyDict>> {
+        check_epsilon(epsilon)?;
+        check_max_fingers(max_fingers)?;
+        let mut rows: Vec<immobilize::enumerate::PatchRegion> = Vec::new();
+        let opts = immobilize::enumerate::PatchOptions { epsilon, max_fingers };
+        py.detach(|| {
+            in_fork_safe_pool(|| {
+                immobilize::enumerate::enumerate_patch_regions(
+                    &self.inner,
+                    opts,
+                    false,
+                    |rs| {
+                        rows.extend_from_slice(rs);
+                        Ok(())
+                    },
+                    |_, _| {},
+                    |_, _| true,
+                )
+            })
+        })
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        patch_columns(py, &rows)
+    }
+
+    /// Counts of holding patch combinations per combination type.
+    #[pyo3(signature = (epsilon, max_fingers=4, progress=None))]
+    fn count_patch_regions<'py>(
+        &self,
+        py: Python<'py>,
+        epsilon: f64,
+        max_fingers: usize,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        check_epsilon(epsilon)?;
+        check_max_fingers(max_fingers)?;
+        let mut counts = std::collections::BTreeMap::<String, u64>::new();
+        let opts = immobilize::enumerate::PatchOptions { epsilon, max_fingers };
+        py.detach(|| {
+            in_fork_safe_pool(|| {
+                immobilize::enumerate::enumerate_patch_regions(
+                    &self.inner,
+                    opts,
+                    true,
+                    |_| Ok(()),
+                    |k, n| *counts.entry(k.to_string()).or_default() += n,
+                    |done, total| report(&progress, done, total),
+                )
+            })
+        })
+        .map_err(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))?;
+        let d = PyDict::new(py);
+        for (k, v) in counts {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// Streams holding patch combinations to `path` (standard output when None).
+    #[pyo3(signature = (path, epsilon, format="jsonl", max_fingers=4, progress=None))]
+    fn write_patch_regions(
+        &self,
+        py: Python<'_>,
+        path: Option<std::path::PathBuf>,
+        epsilon: f64,
+        format: &str,
+        max_fingers: usize,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<u64> {
+        use std::io::Write;
+        check_epsilon(epsilon)?;
+        check_max_fingers(max_fingers)?;
+        let fmt = RecordFormat::parse(format)
+            .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))?;
+        let sink: Box<dyn std::io::Write + Send> = match &path {
+            Some(p) => Box::new(
+                std::fs::File::create(p)
+                    .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display())))?,
+            ),
+            None => Box::new(std::io::stdout()),
+        };
+        let shape = PatchShape::new(fmt, epsilon);
+        let opts = immobilize::enumerate::PatchOptions { epsilon, max_fingers };
+        let result = py.detach(|| -> std::io::Result<u64> {
+            let mut out = std::io::BufWriter::with_capacity(1 << 16, sink);
+            out.write_all(shape.header())?;
+            let mut buf = Vec::with_capacity(1 << 16);
+            let n = in_fork_safe_pool(|| {
+                immobilize::enumerate::enumerate_patch_regions(
+                    &self.inner,
+                    opts,
+                    false,
+                    |rs| {
+                        buf.clear();
+                        for r in rs {
+                            shape.render(&r.features, &r.patches, &r.intervals, &mut buf);
+                        }
+                        out.write_all(&buf)
+                    },
+                    |_, _| {},
+                    |done, total| report(&progress, done, total),
+                )
+            })?;
+            out.flush()?;
+            Ok(n)
         });
         match result {
             Ok(n) => Ok(n),
@@ -504,6 +717,21 @@ enum Job {
     Form(FormOptions),
     Force(ForceOptions),
     SecondOrder(SecondOrderOptions),
+    /// Form closure ranked by margin, best first.
+    Ranked(FormOptions, RankOptions),
+}
+
+/// `(rank, top, min_margin)` of the Python signatures, checked.
+fn rank_options(rank: bool, top: Option<usize>, min_margin: Option<f64>) -> PyResult<Option<RankOptions>> {
+    if let Some(m) = min_margin {
+        if !m.is_finite() || m < 0.0 {
+            return Err(PyValueError::new_err(format!("min_margin = {m}: expected a finite number >= 0")));
+        }
+    }
+    if !rank && top.is_none() && min_margin.is_none() {
+        return Ok(None);
+    }
+    Ok(Some(RankOptions { top, min_margin: min_margin.unwrap_or(0.0) }))
 }
 
 impl Job {
@@ -517,7 +745,23 @@ impl Job {
         include_redundant: bool,
         witnesses: bool,
         fast_routines: bool,
+        ranked: Option<RankOptions>,
     ) -> PyResult<Job> {
+        if let Some(r) = ranked {
+            if second_order || mu.is_some() {
+                return Err(PyValueError::new_err(
+                    "ranking by margin (rank, top, min_margin) is for form closure: no mu, no second order",
+                ));
+            }
+            if include_redundant {
+                return Err(PyValueError::new_err("ranking by margin reports minimal combinations only"));
+            }
+            if !(2..=4).contains(&max_fingers) {
+                return Err(PyValueError::new_err(format!("max_fingers = {max_fingers}: expected 2 to 4")));
+            }
+            let o = FormOptions { max_fingers, include_redundant: false, witnesses, fast_routines, bit_tables: true };
+            return Ok(Job::Ranked(o, r));
+        }
         if second_order {
             if mu.is_some() {
                 return Err(PyValueError::new_err("second-order immobility is frictionless: no mu"));
@@ -550,16 +794,24 @@ impl Job {
             Job::Form(_) => RecordKind::Form,
             Job::Force(o) => RecordKind::Force { mu: o.mu.clone() },
             Job::SecondOrder(_) => RecordKind::SecondOrder,
+            Job::Ranked(..) => RecordKind::FormRanked,
         }
     }
 
     fn run(
         &self,
         part: &EnginePolygon,
-        emit_batch: impl FnMut(&[FormGrasp]) -> std::io::Result<()>,
+        mut emit_batch: impl FnMut(&[FormGrasp]) -> std::io::Result<()>,
         progress: impl FnMut(u64, u64) -> bool,
     ) -> std::io::Result<()> {
         match self {
+            Job::Ranked(o, r) => {
+                let rows = immobilize::enumerate::rank_form_polygon(part, *o, *r, progress)?;
+                for c in rows.chunks(4096) {
+                    emit_batch(c)?;
+                }
+                Ok(())
+            }
             Job::Form(o) => enumerate_form_polygon_batched(part, *o, emit_batch, progress),
             Job::Force(o) => enumerate_force_polygon_batched(part, o, emit_batch, progress),
             Job::SecondOrder(o) => enumerate_second_order_polygon_batched(part, *o, emit_batch, progress),
@@ -575,6 +827,14 @@ impl Job {
             Job::Form(o) => count_form_polygon_progress(part, *o, progress),
             Job::Force(o) => count_force_polygon_progress(part, o, progress),
             Job::SecondOrder(o) => count_second_order_polygon_progress(part, *o, progress),
+            Job::Ranked(o, r) => {
+                let rows = immobilize::enumerate::rank_form_polygon(part, *o, *r, progress)?;
+                let mut counts = std::collections::BTreeMap::new();
+                for g in &rows {
+                    *counts.entry(immobilize::enumerate::combination_type(&g.features)).or_default() += 1;
+                }
+                Ok(counts)
+            }
         }
     }
 }
@@ -611,6 +871,60 @@ fn report(progress: &Option<Py<PyAny>>, done: u64, total: u64) -> bool {
     })
 }
 
+fn check_epsilon(epsilon: f64) -> PyResult<()> {
+    if epsilon.is_finite() && epsilon > 0.0 {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!("epsilon = {epsilon}: expected a finite patch length > 0")))
+    }
+}
+
+fn check_max_fingers(max_fingers: usize) -> PyResult<()> {
+    if (2..=4).contains(&max_fingers) {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!("max_fingers = {max_fingers}: expected 2 to 4")))
+    }
+}
+
+/// The numpy columns of patch combinations (see `Polygon.regions`).
+fn patch_columns<'py>(py: Python<'py>, rows: &[immobilize::enumerate::PatchRegion]) -> PyResult<Bound<'py, PyDict>> {
+    let g = rows.len();
+    let mut feat = vec![-1i64; g * 4];
+    let mut isv = vec![false; g * 4];
+    let mut patch = vec![-1i64; g * 4];
+    let mut t_min = vec![f64::NAN; g * 4];
+    let mut t_max = vec![f64::NAN; g * 4];
+    let mut fingers = vec![0u8; g];
+    for (r, row) in rows.iter().enumerate() {
+        fingers[r] = row.features.len() as u8;
+        for (j, f) in row.features.iter().enumerate() {
+            match *f {
+                Feature::Edge(e) => {
+                    feat[r * 4 + j] = e as i64;
+                    patch[r * 4 + j] = row.patches[j] as i64;
+                    if let Some((a, b)) = row.intervals[j] {
+                        t_min[r * 4 + j] = a;
+                        t_max[r * 4 + j] = b;
+                    }
+                }
+                Feature::Vertex(v) => {
+                    feat[r * 4 + j] = v as i64;
+                    isv[r * 4 + j] = true;
+                }
+            }
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("features", feat.into_pyarray(py).reshape([g, 4])?)?;
+    d.set_item("is_vertex", isv.into_pyarray(py).reshape([g, 4])?)?;
+    d.set_item("patch", patch.into_pyarray(py).reshape([g, 4])?)?;
+    d.set_item("t_min", t_min.into_pyarray(py).reshape([g, 4])?)?;
+    d.set_item("t_max", t_max.into_pyarray(py).reshape([g, 4])?)?;
+    d.set_item("fingers", fingers.into_pyarray(py))?;
+    Ok(d)
+}
+
 /// The numpy columns of a list of grasps (see `Polygon.enumerate`).
 fn grasp_columns<'py>(py: Python<'py>, rows: &[FormGrasp]) -> PyResult<Bound<'py, PyDict>> {
     let g = rows.len();
@@ -627,7 +941,22 @@ fn grasp_columns<'py>(py: Python<'py>, rows: &[FormGrasp]) -> PyResult<Bound<'py
         (Vec::new(), Vec::new(), Vec::new(), Vec::new())
     };
     let mut via = if second { vec![0u8; g] } else { Vec::new() };
+    let ranked = rows.first().is_some_and(|r| r.region.is_some());
+    let (mut margin, mut t_min, mut t_max) = if ranked {
+        (vec![f64::NAN; g], vec![f64::NAN; g * 4], vec![f64::NAN; g * 4])
+    } else {
+        (Vec::new(), Vec::new(), Vec::new())
+    };
     for (r, row) in rows.iter().enumerate() {
+        if let (true, Some(reg)) = (ranked, &row.region) {
+            margin[r] = reg.margin;
+            for (j, iv) in reg.intervals.iter().enumerate() {
+                if let Some((a, b)) = iv {
+                    t_min[r * 4 + j] = *a;
+                    t_max[r * 4 + j] = *b;
+                }
+            }
+        }
         if let (true, Some(m)) = (second, &row.meet) {
             meet[2 * r] = m.point[0];
             meet[2 * r + 1] = m.point[1];
@@ -667,6 +996,11 @@ fn grasp_columns<'py>(py: Python<'py>, rows: &[FormGrasp]) -> PyResult<Bound<'py
     d.set_item("fingers", fingers.into_pyarray(py))?;
     d.set_item("redundant", redundant.into_pyarray(py))?;
     d.set_item("t_rounded", rounded.into_pyarray(py))?;
+    if ranked {
+        d.set_item("margin", margin.into_pyarray(py))?;
+        d.set_item("t_min", t_min.into_pyarray(py).reshape([g, 4])?)?;
+        d.set_item("t_max", t_max.into_pyarray(py).reshape([g, 4])?)?;
+    }
     if second {
         d.set_item("meet", meet.into_pyarray(py).reshape([g, 2])?)?;
         d.set_item("region_area", area.into_pyarray(py))?;

@@ -699,11 +699,12 @@ impl Flags<'_> {
 /// Every holding patch tuple of one combination that admits form closure (features
 /// sorted, at least one edge finger): `emit(patches)` with one patch index per feature
 /// (`u32::MAX` for vertex fingers). A feature listed twice gets patches `p <= p'`.
-/// `grids[e]` is [`patch_grid`] of edge `e`. Returns the number of tuples.
+/// `grids[e]` is [`patch_grid`] of edge `e`. Returns the number of tuples (with
+/// `count_only`, counted from the last finger's intervals without calling `emit`).
 pub fn patch_tuples(
     part: &Polygon,
     features: &[Feature],
-    grids: &dyn Fn(usize) -> std::rc::Rc<Vec<f64>>,
+    grids: &[Vec<f64>],
     emit: &mut dyn FnMut(&[u32]) -> std::io::Result<()>,
     count_only: bool,
 ) -> std::io::Result<u64> {
@@ -724,10 +725,10 @@ pub fn patch_tuples(
     }
     let up = part.sigma() > 0.0;
     let edge_fingers: Vec<usize> = (0..k).filter(|&f| matches!(features[f], Feature::Edge(_))).collect();
-    let grid: Vec<Option<std::rc::Rc<Vec<f64>>>> = features
+    let grid: Vec<Option<&Vec<f64>>> = features
         .iter()
         .map(|f| match *f {
-            Feature::Edge(e) => Some(grids(e)),
+            Feature::Edge(e) => Some(&grids[e]),
             Feature::Vertex(_) => None,
         })
         .collect();
@@ -846,6 +847,91 @@ pub fn patch_tuples(
         Ok(())
     }
     rec(0, &edge_fingers, &mut cur, &npatch, &lower, &relaxed, up, &mut total, emit, count_only)?;
+    Ok(total)
+}
+
+/// Options of the patch enumeration (`immobilize regions`).
+#[derive(Clone, Copy, Debug)]
+pub struct PatchOptions {
+    /// Patch length, in the part's length unit (finite, positive).
+    pub epsilon: f64,
+    pub max_fingers: usize,
+}
+
+/// One holding patch combination: the sorted features, a patch index per feature
+/// (`u32::MAX` for vertex fingers) and the patches' intervals.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PatchRegion {
+    pub features: Vec<Feature>,
+    pub patches: Vec<u32>,
+    pub intervals: Vec<Option<Interval>>,
+}
+
+/// Every holding patch combination of the part (thesis chapter 7: patch quadruples,
+/// a concave vertex with two patches, two concave vertices with a patch; and beyond it
+/// every other minimal form-closure combination with an edge finger: two patches on one
+/// edge, a vertex with three patches, ...), combination by combination in the order of
+/// the form enumeration, patches in increasing index order. Vertex-only combinations
+/// have no patch and are not reported. `emit_batch` receives the records in order;
+/// with `count_only` nothing is emitted and `tally(type, count)` is called instead.
+pub fn enumerate_patch_regions(
+    part: &Polygon,
+    opts: PatchOptions,
+    count_only: bool,
+    mut emit_batch: impl FnMut(&[PatchRegion]) -> std::io::Result<()>,
+    mut tally: impl FnMut(&str, u64),
+    progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<u64> {
+    use rayon::prelude::*;
+    if !(opts.epsilon.is_finite() && opts.epsilon > 0.0) {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "epsilon must be finite and positive"));
+    }
+    let grids: Vec<Vec<f64>> = (0..part.len()).map(|e| patch_grid(part, e, opts.epsilon)).collect();
+    let fo = super::FormOptions { max_fingers: opts.max_fingers, witnesses: false, ..Default::default() };
+    let mut total = 0u64;
+    super::enumerate_form_polygon_batched(
+        part,
+        fo,
+        |batch| {
+            for chunk in batch.chunks(64) {
+                let found: Vec<std::io::Result<(u64, Vec<PatchRegion>)>> = chunk
+                    .par_iter()
+                    .map(|g| {
+                        let fs = &g.features;
+                        if !fs.iter().any(|f| matches!(f, Feature::Edge(_))) {
+                            return Ok((0, Vec::new()));
+                        }
+                        let mut out = Vec::new();
+                        let n = patch_tuples(part, fs, &grids, &mut |p| {
+                            let intervals = fs
+                                .iter()
+                                .zip(p)
+                                .map(|(f, &k)| match *f {
+                                    Feature::Edge(e) => Some((grids[e][k as usize], grids[e][k as usize + 1])),
+                                    Feature::Vertex(_) => None,
+                                })
+                                .collect();
+                            out.push(PatchRegion { features: fs.clone(), patches: p.to_vec(), intervals });
+                            Ok(())
+                        }, count_only)?;
+                        Ok((n, out))
+                    })
+                    .collect();
+                for (g, r) in chunk.iter().zip(found) {
+                    let (n, recs) = r?;
+                    if n > 0 {
+                        total += n;
+                        tally(&super::combination_type(&g.features), n);
+                    }
+                    if !recs.is_empty() {
+                        emit_batch(&recs)?;
+                    }
+                }
+            }
+            Ok(())
+        },
+        progress,
+    )?;
     Ok(total)
 }
 
@@ -1046,20 +1132,19 @@ mod tests {
         for (pi, part) in parts().into_iter().enumerate() {
             let diam = part.diameter_bound();
             for eps in [diam / 5.0, diam / 9.0] {
-                let grids: Vec<std::rc::Rc<Vec<f64>>> =
-                    (0..part.len()).map(|e| std::rc::Rc::new(patch_grid(&part, e, eps))).collect();
+                let grids: Vec<Vec<f64>> = (0..part.len()).map(|e| patch_grid(&part, e, eps)).collect();
                 for fs in minimal(&part) {
                     if !fs.iter().any(|f| matches!(f, Feature::Edge(_))) {
                         continue;
                     }
                     let mut got: Vec<Vec<u32>> = Vec::new();
-                    let n = patch_tuples(&part, &fs, &|e| grids[e].clone(), &mut |p| {
+                    let n = patch_tuples(&part, &fs, &grids, &mut |p| {
                         got.push(p.to_vec());
                         Ok(())
                     }, false)
                     .unwrap();
                     assert_eq!(n as usize, got.len());
-                    let c = patch_tuples(&part, &fs, &|e| grids[e].clone(), &mut |_| Ok(()), true).unwrap();
+                    let c = patch_tuples(&part, &fs, &grids, &mut |_| Ok(()), true).unwrap();
                     assert_eq!(c, n);
                     // brute force over every tuple
                     let mut want: Vec<Vec<u32>> = Vec::new();

@@ -22,7 +22,10 @@ pub use form_polygon::{
     combination_type, count_form_polygon, count_form_polygon_progress, enumerate_form_polygon,
     enumerate_form_polygon_batched, FormGrasp, FormOptions,
 };
-pub use form_region::{best_region, placement_margin, rank_form_polygon, region_holds, RankOptions, Region};
+pub use form_region::{
+    best_region, enumerate_patch_regions, patch_grid, placement_margin, rank_form_polygon, region_holds, PatchOptions,
+    PatchRegion, RankOptions, Region,
+};
 pub use second_order_polygon::{
     admits_second_order, count_second_order_polygon_progress, enumerate_second_order_polygon,
     enumerate_second_order_polygon_batched, second_order_witness, Meet, SecondOrderOptions, Via,

@@ -5,4 +5,4 @@
 
 mod records;
 
-pub use records::{RecordFormat, RecordKind, RecordShape, RecordWriter};
+pub use records::{PatchShape, RecordFormat, RecordKind, RecordShape, RecordWriter};

@@ -34,6 +34,9 @@ pub enum RecordKind {
     /// Second-order immobility with frictionless fingers (records carry where the normals
     /// meet: `meet`, `meet_region`, `clearance`).
     SecondOrder,
+    /// Frictionless form closure ranked by robustness (`--rank margin`): records carry
+    /// `margin` and `region`.
+    FormRanked,
 }
 
 /// The fixed bytes of every record of one kind and format: what comes before the
@@ -43,12 +46,13 @@ pub struct RecordShape {
     format: RecordFormat,
     head: Vec<u8>,
     tail: Vec<u8>,
+    header: &'static [u8],
 }
 
 impl RecordShape {
     pub fn new(format: RecordFormat, kind: &RecordKind) -> RecordShape {
         let (head, tail) = match (format, kind) {
-            (RecordFormat::Jsonl, RecordKind::Form) => {
+            (RecordFormat::Jsonl, RecordKind::Form | RecordKind::FormRanked) => {
                 (b"{\"kind\": \"form\", \"features\": [".to_vec(), b"]}\n".to_vec())
             }
             (RecordFormat::Jsonl, RecordKind::Force { mu }) => {
@@ -65,7 +69,7 @@ impl RecordShape {
             (RecordFormat::Jsonl, RecordKind::SecondOrder) => {
                 (b"{\"kind\": \"second-order\", \"features\": [".to_vec(), b"]}\n".to_vec())
             }
-            (RecordFormat::Csv, RecordKind::Form) => (b"form,".to_vec(), b"\n".to_vec()),
+            (RecordFormat::Csv, RecordKind::Form | RecordKind::FormRanked) => (b"form,".to_vec(), b"\n".to_vec()),
             (RecordFormat::Csv, RecordKind::SecondOrder) => (b"second-order,".to_vec(), b"\n".to_vec()),
             (RecordFormat::Csv, RecordKind::Force { mu }) => {
                 let mut t = b",".to_vec();
@@ -78,19 +82,21 @@ impl RecordShape {
                 (b"force,".to_vec(), t)
             }
         };
-        RecordShape { format, head, tail }
+        let header: &'static [u8] = match (format, kind) {
+            (RecordFormat::Jsonl, _) => b"",
+            (RecordFormat::Csv, RecordKind::Form) => b"kind,features,fingers,redundant,witness\n",
+            (RecordFormat::Csv, RecordKind::FormRanked) => b"kind,features,fingers,redundant,witness,margin,region\n",
+            (RecordFormat::Csv, RecordKind::SecondOrder) => {
+                b"kind,features,fingers,redundant,witness,via,meet_x,meet_y,region_area,region_radius,clearance\n"
+            }
+            (RecordFormat::Csv, RecordKind::Force { .. }) => b"kind,features,fingers,redundant,witness,mu\n",
+        };
+        RecordShape { format, head, tail, header }
     }
 
     /// The CSV header line (with its newline); empty for JSONL.
     pub fn header(&self) -> &'static [u8] {
-        match (self.format, self.head.as_slice()) {
-            (RecordFormat::Jsonl, _) => b"",
-            (RecordFormat::Csv, b"form,") => b"kind,features,fingers,redundant,witness\n",
-            (RecordFormat::Csv, b"second-order,") => {
-                b"kind,features,fingers,redundant,witness,via,meet_x,meet_y,region_area,region_radius,clearance\n"
-            }
-            (RecordFormat::Csv, _) => b"kind,features,fingers,redundant,witness,mu\n",
-        }
+        self.header
     }
 
     /// Appends one record (with its newline) to `out`.
@@ -139,6 +145,121 @@ fn feature(out: &mut Vec<u8>, f: &Feature) {
     uint(out, i);
 }
 
+/// `e0:0.31:0.52 v3`: each edge finger's interval, vertex fingers by name.
+fn region_text(out: &mut Vec<u8>, features: &[Feature], iv: &[Option<(f64, f64)>]) {
+    for (i, (f, x)) in features.iter().zip(iv).enumerate() {
+        if i > 0 {
+            out.push(b' ');
+        }
+        feature(out, f);
+        if let Some((a, b)) = x {
+            out.push(b':');
+            num(out, *a);
+            out.push(b':');
+            num(out, *b);
+        }
+    }
+}
+
+/// Records of the holding patch combinations (`immobilize regions`, thesis chapter 7).
+#[derive(Clone, Debug)]
+pub struct PatchShape {
+    format: RecordFormat,
+    head: Vec<u8>,
+}
+
+impl PatchShape {
+    /// JSONL: `{"kind": "region", "epsilon": E, "features": [...], "fingers": k,
+    /// "patches": [{"feature": "e0", "patch": 3, "t_min": .., "t_max": ..}, {"feature": "v5"}]}`.
+    /// CSV: `kind,epsilon,features,fingers,patches,region` with patches `e0:3 v5`.
+    pub fn new(format: RecordFormat, epsilon: f64) -> PatchShape {
+        let mut head = Vec::new();
+        match format {
+            RecordFormat::Jsonl => {
+                head.extend_from_slice(b"{\"kind\": \"region\", \"epsilon\": ");
+                num(&mut head, epsilon);
+                head.extend_from_slice(b", \"features\": [");
+            }
+            RecordFormat::Csv => {
+                head.extend_from_slice(b"region,");
+                num(&mut head, epsilon);
+                head.push(b',');
+            }
+        }
+        PatchShape { format, head }
+    }
+
+    pub fn header(&self) -> &'static [u8] {
+        match self.format {
+            RecordFormat::Jsonl => b"",
+            RecordFormat::Csv => b"kind,epsilon,features,fingers,patches,region\n",
+        }
+    }
+
+    /// One record: `patches[i]` is the patch index of feature i (ignored for vertices),
+    /// `iv[i]` its interval.
+    pub fn render(&self, features: &[Feature], patches: &[u32], iv: &[Option<(f64, f64)>], out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.head);
+        match self.format {
+            RecordFormat::Jsonl => {
+                for (i, f) in features.iter().enumerate() {
+                    if i > 0 {
+                        out.extend_from_slice(b", ");
+                    }
+                    out.push(b'"');
+                    feature(out, f);
+                    out.push(b'"');
+                }
+                out.extend_from_slice(b"], \"fingers\": ");
+                uint(out, features.len());
+                out.extend_from_slice(b", \"patches\": [");
+                for (i, (f, x)) in features.iter().zip(iv).enumerate() {
+                    if i > 0 {
+                        out.extend_from_slice(b", ");
+                    }
+                    out.extend_from_slice(b"{\"feature\": \"");
+                    feature(out, f);
+                    out.push(b'"');
+                    if let Some((a, b)) = x {
+                        out.extend_from_slice(b", \"patch\": ");
+                        uint(out, patches[i] as usize);
+                        out.extend_from_slice(b", \"t_min\": ");
+                        num(out, *a);
+                        out.extend_from_slice(b", \"t_max\": ");
+                        num(out, *b);
+                    }
+                    out.push(b'}');
+                }
+                out.extend_from_slice(b"]}\n");
+            }
+            RecordFormat::Csv => {
+                for (i, f) in features.iter().enumerate() {
+                    if i > 0 {
+                        out.push(b' ');
+                    }
+                    feature(out, f);
+                }
+                out.push(b',');
+                uint(out, features.len());
+                out.push(b',');
+                for (i, (f, x)) in features.iter().zip(iv).enumerate() {
+                    if i > 0 {
+                        out.push(b' ');
+                    }
+                    feature(out, f);
+                    if x.is_some() {
+                        out.push(b':');
+                        uint(out, patches[i] as usize);
+                    }
+                }
+                out.push(b',');
+                region_text(out, features, iv);
+                out.push(b'\n');
+            }
+        }
+    }
+}
+
 impl RecordFormat {
     /// Appends one form-closure record (with its newline) to `out`.
     pub fn render(self, g: &FormGrasp, out: &mut Vec<u8>) {
@@ -185,6 +306,26 @@ impl RecordFormat {
                             }
                             out.push(b'}');
                         }
+                    }
+                }
+                if let Some(r) = &g.region {
+                    out.extend_from_slice(b"], \"margin\": ");
+                    num(out, r.margin);
+                    out.extend_from_slice(b", \"region\": [");
+                    for (i, (f, iv)) in g.features.iter().zip(&r.intervals).enumerate() {
+                        if i > 0 {
+                            out.extend_from_slice(b", ");
+                        }
+                        out.extend_from_slice(b"{\"feature\": \"");
+                        feature(out, f);
+                        out.push(b'"');
+                        if let Some((a, b)) = iv {
+                            out.extend_from_slice(b", \"t_min\": ");
+                            num(out, *a);
+                            out.extend_from_slice(b", \"t_max\": ");
+                            num(out, *b);
+                        }
+                        out.push(b'}');
                     }
                 }
                 match &g.meet {
@@ -247,6 +388,12 @@ impl RecordFormat {
                             }
                         }
                     }
+                }
+                if let Some(r) = &g.region {
+                    out.push(b',');
+                    num(out, r.margin);
+                    out.push(b',');
+                    region_text(out, &g.features, &r.intervals);
                 }
                 if let Some(m) = &g.meet {
                     out.push(b',');
