@@ -64,24 +64,45 @@ class Polygon:
     # Every enumeration call is form closure, force closure when mu = (num, den) is
     # given (then max_fingers is 2 or 3), or second-order immobility with
     # second_order=True (no mu, max_fingers 2 or 3, no include_redundant).
+    # rank/top/min_margin (form closure only): most robust region per row, best first.
     def enumerate_form(
         self, include_redundant: bool = False, max_fingers: int = 4, witnesses: bool = True,
         fast_routines: bool = True, mu: tuple[int, int] | None = None,
-        second_order: bool = False,
+        second_order: bool = False, rank: bool = False, top: int | None = None,
+        min_margin: float | None = None,
     ) -> dict[str, npt.NDArray[Any]]: ...
     def iter_form(
         self, include_redundant: bool, max_fingers: int, batch_size: int,
-        mu: tuple[int, int] | None = None, second_order: bool = False,
+        mu: tuple[int, int] | None = None, second_order: bool = False, rank: bool = False,
+        top: int | None = None, min_margin: float | None = None,
     ) -> FormBatches: ...
     def count_form(
         self, include_redundant: bool = False, max_fingers: int = 4, fast_routines: bool = True,
         progress: Callable[[int, int], Any] | None = None, mu: tuple[int, int] | None = None,
-        second_order: bool = False,
+        second_order: bool = False, rank: bool = False, top: int | None = None,
+        min_margin: float | None = None,
     ) -> dict[str, int]: ...
     def write_form(
         self, path: str | None, format: str = "jsonl", include_redundant: bool = False,
         max_fingers: int = 4, progress: Callable[[int, int], Any] | None = None,
         mu: tuple[int, int] | None = None, append: bool = False, second_order: bool = False,
+        rank: bool = False, top: int | None = None, min_margin: float | None = None,
+    ) -> int: ...
+    def region(
+        self, features: Sequence[tuple[str, int]]
+    ) -> tuple[float, list[tuple[float, float] | None]] | None: ...
+    def region_holds(
+        self, features: Sequence[tuple[str, int]], intervals: Sequence[tuple[float, float] | None]
+    ) -> bool: ...
+    def patch_grid(self, edge: int, epsilon: float) -> npt.NDArray[np.float64]: ...
+    def patch_regions(self, epsilon: float, max_fingers: int = 4) -> dict[str, npt.NDArray[Any]]: ...
+    def count_patch_regions(
+        self, epsilon: float, max_fingers: int = 4,
+        progress: Callable[[int, int], Any] | None = None,
+    ) -> dict[str, int]: ...
+    def write_patch_regions(
+        self, path: str | None, epsilon: float, format: str = "jsonl", max_fingers: int = 4,
+        progress: Callable[[int, int], Any] | None = None,
     ) -> int: ...
 
 class FormBatches:
