@@ -39,6 +39,10 @@ demo: build
 	$(VENV)/bin/immobilize plot $(DEMO_PART) --grasps $(dir $(DEMO_PICTURE))second-order.jsonl --top 6 \
 	  -o $(dir $(DEMO_PICTURE))second-order-grasps.svg
 	@echo "the first six second-order grasps: $(CURDIR)/$(dir $(DEMO_PICTURE))second-order-grasps.svg"
+	$(VENV)/bin/immobilize enumerate $(DEMO_PART) --rank margin --top 3 --count
+	$(VENV)/bin/immobilize regions $(DEMO_PART) --epsilon 4 --count \
+	  --plot $(dir $(DEMO_PICTURE))robust-grasps.svg --top 6
+	@echo "the six most robust grasps and their intervals: $(CURDIR)/$(dir $(DEMO_PICTURE))robust-grasps.svg"
 
 # The browser test (tests/test_report_browser.py) opens report.html in Debian's chromium.
 # Installed once (about 30 s); a machine that has it skips this. Needs root and apt, as

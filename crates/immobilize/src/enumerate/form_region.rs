@@ -269,17 +269,6 @@ pub fn patch_length(part: &Polygon, e: usize) -> f64 {
     (dx * dx + dy * dy).sqrt()
 }
 
-/// Per finger: its weight in circuit `c` (0 when not a member), edge fingers only.
-fn finger_weights(m: &Model, c: &[(usize, f64)]) -> Vec<f64> {
-    let mut w = vec![0.0; m.edges.len()];
-    for &(j, x) in c {
-        if m.items[j].edge {
-            w[m.items[j].owner] += x;
-        }
-    }
-    w
-}
-
 fn vertex_sum(m: &Model, c: &[(usize, f64)]) -> f64 {
     c.iter().filter(|(j, _)| !m.items[*j].edge).map(|&(j, x)| x * m.items[j].tau).sum()
 }
@@ -290,72 +279,99 @@ struct ArcBox {
     delta: f64,
 }
 
-/// Is a box of half-width `delta` feasible for the pair `(c, cp)`? Returns the
-/// positions of the intervals' low-torque ends.
-fn pair_feasible(m: &Model, wc: &[f64], wp: &[f64], vc: f64, vp: f64, delta: f64) -> Option<Vec<f64>> {
-    let k = m.edges.len();
-    let mut start = vec![0.0; k];
-    let mut hfix = vc;
-    let mut lfix = vp;
-    let mut shared: Vec<usize> = Vec::new();
-    for f in 0..k {
-        let Some(e) = m.edges[f] else { continue };
-        if e.len - 2.0 * delta < 0.0 {
+/// A pair of circuits `(C, C')` as the bisection sees it.
+struct Pair<'m> {
+    m: &'m Model,
+    /// Per finger: weight in `C`, in `C'` (0 when not a member; edge fingers only).
+    wc: [f64; 8],
+    wp: [f64; 8],
+    /// Torque sums of the vertex members.
+    vc: f64,
+    vp: f64,
+    /// Fingers in both circuits, best L per unit of H first.
+    shared: [usize; 8],
+    nshared: usize,
+}
+
+impl<'m> Pair<'m> {
+    fn new(m: &'m Model, c: &[(usize, f64)], cp: &[(usize, f64)]) -> Pair<'m> {
+        let (mut wc, mut wp) = ([0.0; 8], [0.0; 8]);
+        for (w, circ) in [(&mut wc, c), (&mut wp, cp)] {
+            for &(j, x) in circ {
+                if m.items[j].edge {
+                    w[m.items[j].owner] += x;
+                }
+            }
+        }
+        let mut shared = [0usize; 8];
+        let mut nshared = 0;
+        for f in 0..m.edges.len() {
+            if wc[f] > 0.0 && wp[f] > 0.0 {
+                shared[nshared] = f;
+                nshared += 1;
+            }
+        }
+        shared[..nshared].sort_by(|&x, &y| (wp[y] / wc[y]).total_cmp(&(wp[x] / wc[x])));
+        Pair { m, wc, wp, vc: vertex_sum(m, c), vp: vertex_sum(m, cp), shared, nshared }
+    }
+
+    /// Is a box of half-width `delta` feasible? Returns the positions of the intervals'
+    /// low-torque ends (arc length from the low-torque end of each edge).
+    fn feasible(&self, delta: f64) -> Option<[f64; 8]> {
+        let m = self.m;
+        let mut start = [0.0; 8];
+        let (mut hfix, mut lfix) = (self.vc, self.vp);
+        for (f, e) in m.edges.iter().enumerate() {
+            let Some(e) = e else { continue };
+            if e.len - 2.0 * delta < 0.0 {
+                return None;
+            }
+            let (a, b) = (self.wc[f], self.wp[f]);
+            if a > 0.0 {
+                hfix += a * (e.tau_low + 2.0 * e.beta * delta);
+            }
+            if a > 0.0 && b > 0.0 {
+                lfix += b * e.tau_low;
+            } else if b > 0.0 {
+                lfix += b * (e.tau_low + e.beta * (e.len - 2.0 * delta));
+                start[f] = e.len - 2.0 * delta;
+            } else if a > 0.0 {
+                start[f] = 0.0;
+            } else {
+                start[f] = 0.5 * e.len - delta;
+            }
+        }
+        let mut cap = -hfix;
+        if !(cap > 0.0) {
             return None;
         }
-        let (a, b) = (wc[f], wp[f]);
-        if a > 0.0 {
-            hfix += a * (e.tau_low + 2.0 * e.beta * delta);
+        // Fractional knapsack: raise the shared fingers' torques (v = beta * start) where
+        // they buy the most L per unit of H.
+        let mut val = 0.0;
+        for &f in &self.shared[..self.nshared] {
+            let e = m.edges[f].unwrap();
+            let vmax = e.beta * (e.len - 2.0 * delta);
+            let v = vmax.min(cap / self.wc[f]).max(0.0);
+            start[f] = (v / e.beta).clamp(0.0, e.len - 2.0 * delta);
+            val += self.wp[f] * v;
+            cap -= self.wc[f] * v;
         }
-        if a > 0.0 && b > 0.0 {
-            lfix += b * e.tau_low;
-            shared.push(f);
-        } else if b > 0.0 {
-            lfix += b * (e.tau_low + e.beta * (e.len - 2.0 * delta));
-            start[f] = e.len - 2.0 * delta;
-        } else if a > 0.0 {
-            start[f] = 0.0;
-        } else {
-            start[f] = 0.5 * e.len - delta;
-        }
-    }
-    let cap0 = -hfix;
-    if !(cap0 > 0.0) {
-        return None;
-    }
-    // Fractional knapsack: raise the shared fingers' torques (v = beta * start) where
-    // they buy the most L per unit of H.
-    shared.sort_by(|&x, &y| (wp[y] / wc[y]).total_cmp(&(wp[x] / wc[x])));
-    let mut cap = cap0;
-    let mut val = 0.0;
-    for &f in &shared {
-        let e = m.edges[f].unwrap();
-        let vmax = e.beta * (e.len - 2.0 * delta);
-        let v = vmax.min(cap / wc[f]).max(0.0);
-        start[f] = (v / e.beta).clamp(0.0, e.len - 2.0 * delta);
-        val += wp[f] * v;
-        cap -= wc[f] * v;
-    }
-    if val + lfix > 0.0 {
-        Some(start)
-    } else {
-        None
+        (val + lfix > 0.0).then_some(start)
     }
 }
 
 /// The best box of a pair of circuits, by bisection on the half-width.
 fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat: f64) -> Option<ArcBox> {
-    let (wc, wp) = (finger_weights(m, c), finger_weights(m, cp));
-    let (vc, vp) = (vertex_sum(m, c), vertex_sum(m, cp));
+    let pair = Pair::new(m, c, cp);
     // Upper bound: H_C < 0 with every member at its best end, likewise L_C'.
     let mut ub = dmax;
-    let (mut hc, mut rc, mut lp, mut rp) = (vc, 0.0, vp, 0.0);
+    let (mut hc, mut rc, mut lp, mut rp) = (pair.vc, 0.0, pair.vp, 0.0);
     for (f, e) in m.edges.iter().enumerate() {
         let Some(e) = e else { continue };
-        hc += wc[f] * e.tau_low;
-        rc += wc[f] * 2.0 * e.beta;
-        lp += wp[f] * (e.tau_low + e.beta * e.len);
-        rp += wp[f] * 2.0 * e.beta;
+        hc += pair.wc[f] * e.tau_low;
+        rc += pair.wc[f] * 2.0 * e.beta;
+        lp += pair.wp[f] * (e.tau_low + e.beta * e.len);
+        rp += pair.wp[f] * 2.0 * e.beta;
     }
     if rc > 0.0 {
         ub = ub.min(-hc / rc);
@@ -370,29 +386,28 @@ fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat
     if !(ub > 0.0) || ub <= beat {
         return None;
     }
-    let mut lo = ub * (1.0 / 1_073_741_824.0);
-    let mut best = pair_feasible(m, &wc, &wp, vc, vp, lo)?;
-    if let Some(s) = pair_feasible(m, &wc, &wp, vc, vp, ub) {
-        return Some(ArcBox { start: s, delta: ub });
+    let k = m.edges.len();
+    if let Some(s) = pair.feasible(ub) {
+        return Some(ArcBox { start: s[..k].to_vec(), delta: ub });
     }
+    let mut lo = ub * (1.0 / 1_073_741_824.0);
+    let mut best = pair.feasible(lo)?;
     let mut hi = ub;
-    for _ in 0..64 {
+    // The box is shrunk by 2^-20 afterwards: a relative 2^-34 here is plenty.
+    while hi - lo > hi * (1.0 / 17_179_869_184.0) {
         let d = 0.5 * (lo + hi);
         if !(d > lo && d < hi) {
             break;
         }
-        match pair_feasible(m, &wc, &wp, vc, vp, d) {
+        match pair.feasible(d) {
             Some(s) => {
                 lo = d;
                 best = s;
             }
             None => hi = d,
         }
-        if hi - lo <= 1e-13 * hi {
-            break;
-        }
     }
-    Some(ArcBox { start: best, delta: lo })
+    Some(ArcBox { start: best[..k].to_vec(), delta: lo })
 }
 
 /// Intervals (in `t`) of a box shrunk about its centre to half-width `delta`, or `None`
@@ -450,6 +465,7 @@ pub fn margin_upper_bound(part: &Polygon, features: &[Feature]) -> f64 {
 /// form closure. `beat`: skip pairs of circuits that cannot exceed this half-width (pass
 /// 0 for the full answer; with `beat > 0` a `None` may also mean "no better than beat").
 pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Region> {
+    assert!(features.len() <= 8, "at most 8 features");
     if !features.iter().any(|f| matches!(f, Feature::Edge(_))) {
         let iv = vec![None; features.len()];
         return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.diameter_bound() });
@@ -607,6 +623,8 @@ pub fn rank_form_polygon(
     let opts = super::FormOptions { witnesses: false, include_redundant: false, ..opts };
     let top = rank.top.unwrap_or(usize::MAX);
     let mut heap: std::collections::BinaryHeap<Ranked> = std::collections::BinaryHeap::new();
+    // Without `top` every record is kept: a plain vector, sorted once.
+    let mut all: Vec<Ranked> = Vec::new();
     if top == 0 {
         return Ok(Vec::new());
     }
@@ -615,7 +633,7 @@ pub fn rank_form_polygon(
         opts,
         |batch| {
             let floor = |heap: &std::collections::BinaryHeap<Ranked>| -> f64 {
-                let kth = if heap.len() >= top { heap.peek().map_or(0.0, |r| r.1) } else { 0.0 };
+                let kth = if rank.top.is_some() && heap.len() >= top { heap.peek().map_or(0.0, |r| r.1) } else { 0.0 };
                 kth.max(rank.min_margin)
             };
             let beat = floor(&heap);
@@ -640,7 +658,9 @@ pub fn rank_form_polygon(
                 })
                 .collect();
             for r in found.into_iter().flatten() {
-                if heap.len() < top {
+                if rank.top.is_none() {
+                    all.push(r);
+                } else if heap.len() < top {
                     heap.push(r);
                 } else if heap.peek().is_some_and(|w| r < *w) {
                     heap.pop();
@@ -651,8 +671,8 @@ pub fn rank_form_polygon(
         },
         progress,
     )?;
-    let mut out: Vec<Ranked> = heap.into_vec();
-    out.sort();
+    let mut out: Vec<Ranked> = if rank.top.is_none() { all } else { heap.into_vec() };
+    out.par_sort_unstable();
     Ok(out.into_iter().map(|r| r.0).collect())
 }
 
@@ -735,6 +755,11 @@ pub fn patch_tuples(
     if edge_fingers.iter().any(|&f| grid[f].as_ref().unwrap().len() < 2) {
         return Ok(0);
     }
+    // The finger with the most patches goes last: its holding patches come as one
+    // interval per prefix, counted without listing. (Two copies of an edge stay
+    // adjacent, the first before the second, for `p <= p'`.)
+    let mut edge_fingers = edge_fingers;
+    edge_fingers.sort_by_key(|&f| (grid[f].unwrap().len(), f));
     let npatch = |f: usize| grid[f].as_ref().unwrap().len() - 1;
     let patch = |f: usize, p: usize| -> Interval {
         let g = grid[f].as_ref().unwrap();
@@ -753,27 +778,77 @@ pub fn patch_tuples(
             0
         }
     };
+    // Filtered torques of every normal at every grid point of its edge (vertex normals:
+    // the fixed torque), and the circuits' filtered weights: the relaxed flags are sums
+    // of a few products, decided in the filter; the exact kernel only when it cannot.
+    let taus: Vec<Vec<Approx>> = approx_ns
+        .iter()
+        .map(|x| {
+            if !x.edge {
+                return vec![x.lo];
+            }
+            let (ta, tb) = if up { (x.lo, x.hi) } else { (x.hi, x.lo) };
+            let d = tb.add(ta.neg());
+            grid[x.owner].unwrap().iter().map(|&t| ta.add(d.mul(Approx::exact(t)))).collect()
+        })
+        .collect();
+    let fast = |pidx: &[usize; 8], hi_side: bool| -> Option<bool> {
+        let circ = flags.approx.as_ref()?;
+        let mut all_certain = true;
+        for c in circ {
+            let mut s = Approx::exact(0.0);
+            for (j, w) in &c.members {
+                let x = &approx_ns[*j];
+                let tau = if x.edge {
+                    let p = pidx[x.owner];
+                    // up: torque grows with the patch index
+                    let (lo, hi) = if up { (taus[*j][p], taus[*j][p + 1]) } else { (taus[*j][p + 1], taus[*j][p]) };
+                    if hi_side {
+                        hi
+                    } else {
+                        lo
+                    }
+                } else {
+                    taus[*j][0]
+                };
+                s = Approx::add(s, Approx::mul(*w, tau));
+            }
+            match s.sign() {
+                Some(Sign::Negative) if hi_side => return Some(true),
+                Some(Sign::Positive) if !hi_side => return Some(true),
+                Some(_) => {}
+                None => all_certain = false,
+            }
+        }
+        if all_certain {
+            Some(false)
+        } else {
+            None
+        }
+    };
+    let position: Vec<usize> = (0..k).map(|f| edge_fingers.iter().position(|&x| x == f).unwrap_or(usize::MAX)).collect();
     // Relaxed flags with fingers 0..=level assigned (the patch of `level` given), the
     // rest at their best patch for each condition.
     let relaxed = |cur: &[u32], level: usize| -> (bool, bool) {
-        let mk = |best: &dyn Fn(usize) -> usize| -> Vec<Option<Interval>> {
-            (0..k)
-                .map(|f| {
-                    if grid[f].is_none() {
-                        None
-                    } else if edge_fingers.iter().position(|&x| x == f).unwrap() <= level {
-                        Some(patch(f, cur[f] as usize))
-                    } else {
-                        Some(patch(f, best(f)))
-                    }
-                })
-                .collect()
+        let pick = |best: &dyn Fn(usize) -> usize| -> [usize; 8] {
+            let mut p = [0usize; 8];
+            for f in 0..k {
+                if grid[f].is_some() {
+                    p[f] = if position[f] <= level { cur[f] as usize } else { best(f) };
+                }
+            }
+            p
         };
-        let neg = flags.of(&mk(&low_patch)).0;
+        let exact = |p: &[usize; 8]| -> Vec<Option<Interval>> {
+            (0..k).map(|f| grid[f].map(|_| patch(f, p[f]))).collect()
+        };
+        let pn = pick(&low_patch);
+        let neg = fast(&pn, true).unwrap_or_else(|| flags.of(&exact(&pn)).0);
         if !neg {
             return (false, false);
         }
-        (neg, flags.of(&mk(&high_patch)).1)
+        let pp = pick(&high_patch);
+        (neg, fast(&pp, false).unwrap_or_else(|| flags.of(&exact(&pp)).1))
     };
     #[allow(clippy::too_many_arguments)]
     fn rec(
