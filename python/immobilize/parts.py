@@ -584,7 +584,7 @@ class Polygon:
             Structured array (:data:`REGION_DTYPE`): ``features``, ``is_vertex``,
             ``patch`` (int64, 4; -1 for vertices and padding), ``t_min``, ``t_max``
             (float64, 4) and ``fingers``; combinations in the order of
-            :meth:`enumerate`, patches in increasing order.
+            :meth:`enumerate`, the patch tuples of one combination together.
 
         Examples
         --------

@@ -946,7 +946,7 @@ pub struct PatchRegion {
 /// a concave vertex with two patches, two concave vertices with a patch; and beyond it
 /// every other minimal form-closure combination with an edge finger: two patches on one
 /// edge, a vertex with three patches, ...), combination by combination in the order of
-/// the form enumeration, patches in increasing index order. Vertex-only combinations
+/// the form enumeration, the patch tuples of one combination together. Vertex-only combinations
 /// have no patch and are not reported. `emit_batch` receives the records in order;
 /// with `count_only` nothing is emitted and `tally(type, count)` is called instead.
 pub fn enumerate_patch_regions(
