@@ -16,7 +16,8 @@ exact reference ``reference/regions.py``.
 * Patches: ``Polygon.regions(eps)`` equals the brute force ``patch_regions`` as a set on
   small parts (a doubled edge on a triangle, concave vertices on L and plus shapes), with
   ``patch_grid`` bit for bit the reference's break points, rows grouped per combination
-  in enumeration order, and ``count_regions`` per type; halving epsilon refines exactly
+  in enumeration order (lexicographic within one, a finger with most patches fastest),
+  ``count_regions`` per type; halving epsilon refines exactly
   (every sub-tuple of a holding tuple holds, and a tuple all of whose sub-tuples hold
   holds), also to eps/4.
 * Ranking: ``enumerate("form", rank="margin")`` is the plain enumeration sorted by
@@ -626,6 +627,18 @@ def test_patch_regions_match_the_brute_force(name, div):
     assert len(seq) == len(set(seq)), (name, "a combination's rows are not contiguous")
     pos = {ms: k for k, ms in enumerate(order)}
     assert [pos[ms] for ms in seq] == sorted(pos[ms] for ms in seq), name
+    # within a combination: lexicographic in some order of its edge fingers, one with
+    # the most patches varying fastest (docs/formats.md)
+    groups = defaultdict(list)
+    for ms, pt, _ in rows:
+        groups[ms].append(pt)
+    for ms, pts in groups.items():
+        slots = [j for j, f in enumerate(ms) if _is_edge(f)]
+        most = max(len(breaks[int(ms[j][1:])]) for j in slots)
+        assert any(len(breaks[int(ms[perm[-1]][1:])]) == most and
+                   all(a < b for a, b in zip(*[[tuple(pt[j] for j in perm) for pt in pts][k:]
+                                              for k in (0, 1)]))
+                   for perm in itertools.permutations(slots)), (name, ms, pts[:8])
     counts = part.count_regions(eps)
     assert set(counts) == {"region"}
     assert sum(counts["region"].values()) == len(rows), (name, counts, len(rows))
