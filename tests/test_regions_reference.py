@@ -57,13 +57,15 @@ from collections import Counter, defaultdict
 from fractions import Fraction
 from pathlib import Path
 
+import numpy as np
+
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from immobilize import Finger, Polygon  # noqa: E402
 
-from reference.enumerate_form import canonical, combination_type  # noqa: E402
+from reference.enumerate_form import canonical, combination_type, verify_witness  # noqa: E402
 from reference.polygons import (  # noqa: E402
     comb,
     histogram,
@@ -102,6 +104,12 @@ GROW = Fraction(1, 10 ** 4)  # grown box: every half-width + GROW * margin must 
 REL = 1e-9
 ULP = 2.0 ** -52
 QUANTUM = Fraction(4) * Fraction(ULP)  # a few doubles near t = 1
+# The engine optimises in doubles (torque sums of terms of the part's size): on thin
+# slits, where the margin is ~1e-13 of the part, it may fall short of the supremum by a
+# few dozen rounding units of the part's size (docs/theory.md); the region stays exact.
+ROUNDING = Fraction(64) * Fraction(ULP)
+FIRST = Fraction(2.0 ** -1074)  # the first double inside an edge (t > 0)
+LAST = Fraction(1.0 - 2.0 ** -53)  # the last double inside an edge (t < 1)
 MIN_PARTS = 60
 MIN_REGIONS = 1000
 
@@ -215,6 +223,9 @@ def _bbox_diagonal(P):
     return math.hypot(max(xs) - min(xs), max(ys) - min(ys))
 
 
+NO_DOUBLE_BOX = []  # (part, combination) whose regions have no box of doubles
+
+
 def _intervals(reg):
     """Reference intervals (floats) of a ``Polygon.region`` answer."""
     return [(x["t_min"], x["t_max"]) if "t_min" in x else None for x in reg["region"]]
@@ -314,7 +325,11 @@ def _grown_box(P, ms, reg):
     grows by at least as much: the grown box has margin ``> (1 + GROW) * margin``, more
     than the supremum if the engine's margin is within ``GROW`` of it (up to the
     resolution of doubles), so it must fail."""
+    if reg["region"] is None:
+        return None
     margin = Fraction(reg["margin"])
+    xs, ys = [p[0] for p in P], [p[1] for p in P]
+    size = Fraction(math.hypot(max(xs) - min(xs), max(ys) - min(ys)))
     out = []
     for f, x in zip(ms, reg["region"]):
         if not _is_edge(f):
@@ -323,13 +338,16 @@ def _grown_box(P, ms, reg):
         if "t_min" not in x:
             return None
         lo, hi = Fraction(x["t_min"]), Fraction(x["t_max"])
-        d = GROW * margin / Fraction(edge_length(P, int(f[1:]))) + QUANTUM
+        d = (GROW * margin + ROUNDING * size) / Fraction(edge_length(P, int(f[1:]))) + QUANTUM
         lo, hi = lo - d, hi + d
-        if lo < 0:
-            lo, hi = Fraction(0), hi - lo
-        elif hi > 1:
-            lo, hi = lo - (hi - 1), Fraction(1)
-        if lo < 0 or hi > 1:
+        # A region must stay inside the open edge: the grown box is clipped at the first
+        # and last doubles inside it, not at the vertices (a box reaching t = 1 may hold
+        # where no region can go).
+        if lo < FIRST:
+            lo, hi = FIRST, hi + (FIRST - lo)
+        elif hi > LAST:
+            lo, hi = lo - (hi - LAST), LAST
+        if lo < FIRST or hi > LAST:
             return None
         out.append((lo, hi))
     return out
@@ -355,10 +373,19 @@ def test_most_robust_regions_hold(name):
         if reg is None:
             bad.append(("a form-closure combination without a region", ms))
             continue
-        assert [x["feature"] for x in reg["region"]] == list(ms), (name, ms, reg)
         margin = reg["margin"]
         row = ranked[ms]
         assert float(row["margin"]) == margin, (name, ms, float(row["margin"]), margin)
+        if reg["region"] is None:
+            # No box of doubles holds (near-degenerate float parts): margin 0, the exact
+            # witness, which the reference confirms, and a ranked row saying so.
+            assert margin == 0.0, (name, ms, margin)
+            assert [w.feature for w in reg["witness"]] == list(ms), (name, ms)
+            assert verify_witness(P, [(w.feature, w.t) for w in reg["witness"]]), (name, ms)
+            assert bool(row["t_rounded"]) and np.isnan(row["t_min"][:len(ms)]).all(), (name, ms)
+            NO_DOUBLE_BOX.append((name, ms))
+            continue
+        assert [x["feature"] for x in reg["region"]] == list(ms), (name, ms, reg)
         edges = [j for j, f in enumerate(ms) if _is_edge(f)]
         if [w.feature for w in reg["witness"]] != list(ms) or \
                 any("t_min" not in reg["region"][j] for j in edges):
@@ -459,8 +486,13 @@ def test_region_of_a_combination_without_double_placements():
     part = Polygon(P)
     assert part.witness(ms) is not None
     reg = part.region(ms)
-    if reg is not None:
-        assert [w.feature for w in reg["witness"]] == ms, [str(w) for w in reg["witness"]]
+    assert reg is not None
+    assert [w.feature for w in reg["witness"]] == ms, [str(w) for w in reg["witness"]]
+    if reg["region"] is None:
+        # every form-closure placement needs non-double positions: the exact witness
+        assert reg["margin"] == 0.0
+        assert part.check(reg["witness"]).form_closure, [str(w) for w in reg["witness"]]
+    else:
         assert all("t_min" in x and "t_max" in x for x in reg["region"]), reg["region"]
     rows = [r for r in part.enumerate("form", rank="margin") if Polygon.feature_names(r) == ms]
     assert len(rows) == 1
@@ -540,6 +572,22 @@ def _patch_parts():
     for k in range(2):
         out.append((f"triangle-{k}", polygon(triangle, rng.randrange(2 ** 32)), (4, 5)))
     out.append(("star-scale-1e-9", scale(out[10][1], 1e-9), (3,)))
+    # more random and adversarial parts, coarser (at least 50 parts in all)
+    more = random.Random(0x9A7D)
+    for k in range(12):
+        P = polygon(lambda r: star(r, n=r.randint(4, 6)), more.randrange(2 ** 32))
+        out.append((f"star-b-{k}", P[::-1] if k % 3 == 1 else P, (2,)))
+    for k in range(5):
+        P = polygon(lambda r: star_int(r, n=r.randint(4, 6), R=12), more.randrange(2 ** 32))
+        out.append((f"star-int-b-{k}", P[::-1] if k % 2 else P, (2,)))
+    for k in range(4):
+        P = polygon(lambda r: polyomino(r, cells=r.randint(2, 5)), more.randrange(2 ** 32))
+        out.append((f"polyomino-b-{k}", P, (2,)))
+    for k in range(4):
+        P = polygon(triangle, more.randrange(2 ** 32))
+        out.append((f"triangle-b-{k}", P[::-1] if k % 2 else P, (3,)))
+    out.append(("U-cw", [(float(x), float(y)) for x, y in HAND["U"]][::-1], (2,)))
+    out.append(("plus-offset-1e9", translate(PLUS, 1e9 + 0.5, -(1e9 + 0.5)), (2,)))
     return out
 
 
@@ -574,7 +622,7 @@ def reference_patches(name, div):
 
 
 def test_patch_comparison_is_large():
-    assert len(PATCH_PARTS) >= 20
+    assert len(PATCH_PARTS) >= 50
     total = sum(len(reference_patches(nm, d)) for nm, d in PATCH_CASES)
     types = Counter(combination_type(ms) for nm, d in PATCH_CASES
                     for ms, _ in reference_patches(nm, d))
@@ -793,7 +841,7 @@ RADIUS_PER_PART = 3  # combinations per part; each gives its centre and two plac
 
 
 def _has_intervals(ms, reg):
-    return reg is not None and all("t_min" in x for f, x in zip(ms, reg["region"])
+    return reg is not None and reg["region"] is not None and all("t_min" in x for f, x in zip(ms, reg["region"])
                                    if _is_edge(f))
 
 
