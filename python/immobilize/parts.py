@@ -504,7 +504,10 @@ class Polygon:
         dict or None
             ``{"margin": m, "region": [{"feature": "e0", "t_min": .., "t_max": ..},
             {"feature": "v3"}, ...], "witness": [Finger, ...]}`` (the witness is the
-            region's centre), or None when the combination admits no form closure.
+            region's centre), or None when the combination admits no form closure. On
+            near-degenerate parts where no box of doubles holds (every form-closure
+            placement needs non-double positions), ``"region"`` is None, ``"margin"`` 0
+            and the witness exact (Fractions).
 
         Examples
         --------
@@ -518,16 +521,22 @@ class Polygon:
             raw = self._core.region(items)
         if raw is None:
             return None
-        margin, intervals = raw
-        names = list(features)
-        region, witness = [], []
-        for name, iv in zip(names, intervals):
+        margin, intervals, fingers = raw
+        witness = []
+        for f in fingers:
+            if f[0] == "v":
+                witness.append(Finger.vertex(f[1]))
+            else:
+                t = Fraction(f[2], f[3])
+                witness.append(Finger.edge(f[1], float(t) if Fraction(float(t)) == t else t))
+        if intervals is None:
+            return {"margin": float(margin), "region": None, "witness": witness}
+        region = []
+        for name, iv in zip(list(features), intervals):
             if iv is None:
                 region.append({"feature": name})
-                witness.append(Finger.vertex(int(name[1:])))
             else:
                 region.append({"feature": name, "t_min": iv[0], "t_max": iv[1]})
-                witness.append(Finger.edge(int(name[1:]), iv[0] + 0.5 * (iv[1] - iv[0])))
         return {"margin": float(margin), "region": region, "witness": witness}
 
     def region_holds(self, features, intervals) -> bool:

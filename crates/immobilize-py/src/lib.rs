@@ -498,9 +498,10 @@ impl Polygon {
         }
     }
 
-    /// The most robust region of a combination: `(margin, intervals)` with one
-    /// `(t_min, t_max)` or None per feature (in the given order), or None when the
-    /// combination does not admit form closure.
+    /// The most robust region of a combination: `(margin, intervals, witness)` with one
+    /// `(t_min, t_max)` or None per feature (in the given order) and the region's centre
+    /// (finger tuples), `intervals` None when no box of doubles holds (then `witness` is
+    /// exact and `margin` 0), or None when the combination does not admit form closure.
     fn region<'py>(&self, py: Python<'py>, features: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let fs = parse_features(features)?;
         immobilize::enumerate::validate_features(&self.inner, &fs).map_err(|e| grasp_error(py, &e, None))?;
@@ -511,6 +512,10 @@ impl Polygon {
         match r {
             None => Ok(py.None()),
             Some(r) => {
+                let witness = finger_list(py, &r.centre(&fs))?;
+                if r.exact.is_some() {
+                    return Ok((r.margin, py.None(), witness).into_pyobject(py)?.into_any().unbind());
+                }
                 let iv = PyList::empty(py);
                 for x in &r.intervals {
                     match x {
@@ -518,7 +523,7 @@ impl Polygon {
                         None => iv.append(py.None())?,
                     }
                 }
-                Ok((r.margin, iv).into_pyobject(py)?.into_any().unbind())
+                Ok((r.margin, iv, witness).into_pyobject(py)?.into_any().unbind())
             }
         }
     }

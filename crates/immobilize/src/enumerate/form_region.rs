@@ -55,11 +55,18 @@ pub struct Region {
     /// The smallest half-width of the intervals, in the part's length unit (the part's
     /// bounding-box diagonal for vertex fingers only: nothing to misplace).
     pub margin: f64,
+    /// Set when no box of doubles holds the part (every form-closure placement needs
+    /// finger positions that are not doubles, on near-degenerate parts): the exact
+    /// witness; `intervals` are then all `None` and `margin` is 0.
+    pub exact: Option<Vec<Finger>>,
 }
 
 impl Region {
     /// The recommended placement: every edge finger at the middle of its interval.
     pub fn centre(&self, features: &[Feature]) -> Vec<Finger> {
+        if let Some(w) = &self.exact {
+            return w.clone();
+        }
         features
             .iter()
             .zip(&self.intervals)
@@ -390,8 +397,17 @@ fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat
     if let Some(s) = pair.feasible(ub) {
         return Some(ArcBox { start: s[..k].to_vec(), delta: ub });
     }
+    // A feasible lower end: thin parts (slots, slits) may need a delta far below ub.
     let mut lo = ub * (1.0 / 1_073_741_824.0);
-    let mut best = pair.feasible(lo)?;
+    let mut best = loop {
+        if let Some(s) = pair.feasible(lo) {
+            break s;
+        }
+        lo *= 1.0 / 1_073_741_824.0;
+        if !(lo > f64::MIN_POSITIVE) {
+            return None;
+        }
+    };
     let mut hi = ub;
     // The box is shrunk by 2^-20 afterwards: a relative 2^-34 here is plenty.
     while hi - lo > hi * (1.0 / 17_179_869_184.0) {
@@ -468,7 +484,7 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
     assert!(features.len() <= 8, "at most 8 features");
     if !features.iter().any(|f| matches!(f, Feature::Edge(_))) {
         let iv = vec![None; features.len()];
-        return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.diameter_bound() });
+        return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.diameter_bound(), exact: None });
     }
     let m = model(part, features);
     let dmax = m.edges.iter().flatten().map(|e| 0.5 * e.len).fold(f64::INFINITY, f64::min);
@@ -487,13 +503,31 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
         }
     }
     if let Some(bx) = best {
+        let holds = |s: f64| -> Option<Vec<Option<Interval>>> {
+            intervals_of(&m, &bx, bx.delta * s).filter(|iv| region_holds(part, features, iv))
+        };
+        let mut failed = 1.0;
         for shrink in [1.0 - 1.0 / 1_048_576.0, 1.0 - 1.0 / 4096.0, 1.0 - 1.0 / 64.0, 0.75, 0.5, 0.25, 0.0625, 1.0 / 1024.0] {
-            if let Some(iv) = intervals_of(&m, &bx, bx.delta * shrink) {
-                if region_holds(part, features, &iv) {
-                    let margin = half_width(part, features, &iv);
-                    return Some(Region { intervals: iv, margin });
+            if let Some(mut iv) = holds(shrink) {
+                // Rounding in the doubles' box (thin parts): the largest shrink that the
+                // exact test accepts, by bisection (boxes about one centre are nested).
+                let mut ok = shrink;
+                if failed < 1.0 {
+                    for _ in 0..24 {
+                        let s = 0.5 * (ok + failed);
+                        match holds(s) {
+                            Some(v) => {
+                                ok = s;
+                                iv = v;
+                            }
+                            None => failed = s,
+                        }
+                    }
                 }
+                let margin = half_width(part, features, &iv);
+                return Some(Region { intervals: iv, margin, exact: None });
             }
+            failed = shrink;
         }
     }
     if beat > 0.0 {
@@ -515,7 +549,10 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
         Finger::Edge { t, .. } => t.is_double(),
         Finger::Vertex { .. } => true,
     }) && region_holds(part, features, &iv);
-    Some(Region { intervals: if ok { iv } else { vec![None; features.len()] }, margin: 0.0 })
+    if ok {
+        return Some(Region { intervals: iv, margin: 0.0, exact: None });
+    }
+    Some(Region { intervals: vec![None; features.len()], margin: 0.0, exact: Some(w) })
 }
 
 /// The exact robustness radius of one placement known to be in form closure: the largest

@@ -308,7 +308,12 @@ impl RecordFormat {
                         }
                     }
                 }
-                if let Some(r) = &g.region {
+                if let Some(r) = g.region.as_ref().filter(|r| r.exact.is_some()) {
+                    // No box of doubles holds: the exact witness only.
+                    out.extend_from_slice(b"], \"margin\": ");
+                    num(out, r.margin);
+                    out.extend_from_slice(b", \"region\": null");
+                } else if let Some(r) = &g.region {
                     out.extend_from_slice(b"], \"margin\": ");
                     num(out, r.margin);
                     out.extend_from_slice(b", \"region\": [");
@@ -393,7 +398,9 @@ impl RecordFormat {
                     out.push(b',');
                     num(out, r.margin);
                     out.push(b',');
-                    region_text(out, &g.features, &r.intervals);
+                    if r.exact.is_none() {
+                        region_text(out, &g.features, &r.intervals);
+                    }
                 }
                 if let Some(m) = &g.meet {
                     out.push(b',');
