@@ -6,3 +6,4 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 .venv/bin/python benchmarks/enumerate_form.py
 .venv/bin/python benchmarks/enumerate_force.py
 .venv/bin/python benchmarks/enumerate_second_order.py
+.venv/bin/python benchmarks/regions.py
