@@ -75,6 +75,7 @@ from reference.polygons import (  # noqa: E402
     polyomino,
     polyomino_unit,
     population,
+    regular,
     scale,
     slit,
     star,
@@ -801,6 +802,43 @@ def _same_rows(a, b):
                        for p, q in zip(u.ravel(), v.ravel())):
                 return False
     return True
+
+
+def _big_parts():
+    """Parts with more than 16 edges, where --top first runs on the longest edges only."""
+    rng = random.Random(0x70F)
+    out = []
+    for k in range(4):
+        P = polygon(lambda r: star(r, n=r.randint(24, 40)), rng.randrange(2 ** 32))
+        out.append((f"big-star-{k}", P[::-1] if k % 2 else P))
+    for k in range(3):
+        P = polygon(lambda r: star_int(r, n=r.randint(20, 30), R=40), rng.randrange(2 ** 32))
+        out.append((f"big-star-int-{k}", P))
+    for k in range(3):
+        out.append((f"big-comb-{k}", polygon(lambda r: comb(r, teeth=r.randint(5, 9), saw=k == 1),
+                                             rng.randrange(2 ** 32))))
+    out.append(("big-regular-30", regular(30, r=2.0, phase=0.05)))
+    return out
+
+
+BIG_PARTS = _big_parts()
+
+
+@pytest.mark.parametrize("name,P", BIG_PARTS, ids=[n for n, _ in BIG_PARTS])
+def test_top_k_on_parts_with_many_edges(name, P):
+    """--top K on parts of 20 to 40 edges (the longest-edges-first passes): the first K
+    rows of the full ranking, for K small and large, with and without min_margin."""
+    assert len(P) > 16
+    part = Polygon(P)
+    full = part.enumerate("form", rank="margin")
+    assert len(full) > 50, (name, len(full))
+    for K in (1, 3, 17, 200):
+        top = part.enumerate("form", top=K)
+        assert _same_rows(top, full[:K]), (name, K)
+    M = float(full["margin"][len(full) // 4])
+    kept = full[full["margin"] >= M]
+    assert _same_rows(part.enumerate("form", min_margin=M), kept), name
+    assert _same_rows(part.enumerate("form", top=9, min_margin=M), kept[:9]), name
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -764,7 +764,7 @@ impl Job {
             if !(2..=4).contains(&max_fingers) {
                 return Err(PyValueError::new_err(format!("max_fingers = {max_fingers}: expected 2 to 4")));
             }
-            let o = FormOptions { max_fingers, include_redundant: false, witnesses, fast_routines, bit_tables: true };
+            let o = FormOptions { max_fingers, include_redundant: false, witnesses, fast_routines, ..Default::default() };
             return Ok(Job::Ranked(o, r));
         }
         if second_order {
@@ -785,7 +785,7 @@ impl Job {
         }
         Ok(match parse_mu(py, mu)? {
             None => {
-                Job::Form(FormOptions { max_fingers, include_redundant, witnesses, fast_routines, bit_tables: true })
+                Job::Form(FormOptions { max_fingers, include_redundant, witnesses, fast_routines, ..Default::default() })
             }
             Some(m) => {
                 immobilize::closure::validate_mu(&m).map_err(|e| grasp_error(py, &e, None))?;

@@ -1381,6 +1381,7 @@ fn form_options(opts: &ForceOptions) -> FormOptions {
         witnesses: opts.witnesses,
         fast_routines: opts.fast_routines,
         bit_tables: true,
+        min_edge_length: 0.0,
     }
 }
 

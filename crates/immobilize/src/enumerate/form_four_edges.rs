@@ -22,6 +22,8 @@ use crate::part::Feature;
 pub struct EdgeTriples {
     n: usize,
     info: Vec<u8>,
+    /// The edges that may carry fingers.
+    allowed: Vec<bool>,
 }
 
 const MAX_DENSE: usize = 640;
@@ -32,7 +34,7 @@ impl EdgeTriples {
         n <= MAX_DENSE && !(0..n).any(|a| (a + 1..n).any(|b| table.antiparallel_edges(a, b)))
     }
 
-    pub fn new(table: &NormalTable<'_>, n: usize) -> Option<EdgeTriples> {
+    pub fn new(table: &NormalTable<'_>, n: usize, allowed: &[bool]) -> Option<EdgeTriples> {
         if !Self::applicable(table, n) {
             return None;
         }
@@ -42,8 +44,11 @@ impl EdgeTriples {
             .into_par_iter()
             .map(|a| {
                 let mut row = vec![0u8; n * n];
-                for b in a + 1..n {
-                    for c in b + 1..n {
+                if !allowed[a] {
+                    return row;
+                }
+                for b in (a + 1..n).filter(|&b| allowed[b]) {
+                    for c in (b + 1..n).filter(|&c| allowed[c]) {
                         let t = table.edge_triple(a, b, c);
                         row[b * n + c] = t.circuit as u8 | (t.neg as u8) << 1 | (t.pos as u8) << 2;
                     }
@@ -51,7 +56,7 @@ impl EdgeTriples {
                 row
             })
             .collect();
-        Some(EdgeTriples { n, info: rows.concat() })
+        Some(EdgeTriples { n, info: rows.concat(), allowed: allowed.to_vec() })
     }
 
     fn get(&self, mut t: [usize; 3]) -> TripleInfo {
@@ -93,18 +98,19 @@ pub fn enumerate_four_edges(
     emit: &mut dyn FnMut(FormGrasp) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     let n = tri.n;
+    let ok = &tri.allowed;
     let mut out = |f: [Feature; 4]| -> std::io::Result<()> {
         debug_assert!(table.admits(&f), "{f:?}");
         let witness = if witnesses { table.witness(&f) } else { Vec::new() };
         emit(FormGrasp { features: f.to_vec(), redundant: false, witness, meet: None, region: None })
     };
     // Per pair (a, b): third edges making a negative / positive triple.
-    for a in 0..n {
-        for b in a + 1..n {
+    for a in (0..n).filter(|&a| ok[a]) {
+        for b in (a + 1..n).filter(|&b| ok[b]) {
             let mut negs = Vec::new();
             let mut poss = Vec::new();
             for c in 0..n {
-                if c == a || c == b {
+                if c == a || c == b || !ok[c] {
                     continue;
                 }
                 let i = tri.get([a, b, c]);
@@ -137,14 +143,14 @@ pub fn enumerate_four_edges(
         }
     }
     // Balanced triples: with any fourth edge, and with one of their edges doubled.
-    for a in 0..n {
-        for b in a + 1..n {
-            for c in b + 1..n {
+    for a in (0..n).filter(|&a| ok[a]) {
+        for b in (a + 1..n).filter(|&b| ok[b]) {
+            for c in (b + 1..n).filter(|&c| ok[c]) {
                 if !tri.balanced([a, b, c]) {
                     continue;
                 }
                 for x in 0..n {
-                    if x == a || x == b || x == c {
+                    if x == a || x == b || x == c || !ok[x] {
                         continue;
                     }
                     let q = sorted4([a, b, c, x]);

@@ -72,18 +72,38 @@ pub struct FormOptions {
     /// part is small enough to hold them (`false` decides every candidate on its own;
     /// the tests compare both).
     pub bit_tables: bool,
+    /// Only edges at least this long carry fingers (0: every edge). The minimal
+    /// combinations of the remaining features are exactly the minimal combinations of
+    /// the part that use no shorter edge (minimality only looks at sub-multisets).
+    pub min_edge_length: f64,
 }
 
 impl Default for FormOptions {
     fn default() -> Self {
-        FormOptions { max_fingers: 4, include_redundant: false, witnesses: true, fast_routines: true, bit_tables: true }
+        FormOptions {
+            max_fingers: 4,
+            include_redundant: false,
+            witnesses: true,
+            fast_routines: true,
+            bit_tables: true,
+            min_edge_length: 0.0,
+        }
     }
 }
 
-/// The feature pool: every edge twice, every concave vertex once, in canonical order.
-fn pool(part: &Polygon) -> Vec<Feature> {
+/// Which edges may carry fingers ([`FormOptions::min_edge_length`]).
+pub(crate) fn allowed_edges(part: &Polygon, min_len: f64) -> Vec<bool> {
+    (0..part.len()).map(|e| min_len <= 0.0 || part.edge_length(e) >= min_len).collect()
+}
+
+/// The feature pool: every allowed edge twice, every concave vertex once, in canonical
+/// order.
+fn pool(part: &Polygon, allowed: &[bool]) -> Vec<Feature> {
     let mut p = Vec::new();
     for i in 0..part.len() {
+        if !allowed[i] {
+            continue;
+        }
         p.push(Feature::Edge(i));
         p.push(Feature::Edge(i));
     }
@@ -226,11 +246,12 @@ pub fn count_form_polygon_progress(
                 counts.insert(key.to_string(), k);
             }
         };
-        if let Some(c) = RectClasses::new(part) {
+        let allowed = allowed_edges(part, opts.min_edge_length);
+        if let Some(c) = RectClasses::new(part, &allowed) {
             put("4e", count_rectilinear_four_edges(&c));
         } else {
             let table = NormalTable::new(part);
-            if let Some(tri) = EdgeTriples::new(&table, part.len()) {
+            if let Some(tri) = EdgeTriples::new(&table, part.len(), &allowed) {
                 let (distinct, doubled) = count_four_edges(&tri, &table);
                 put("4e", distinct);
                 put("4e(1x2)", doubled);
@@ -253,7 +274,7 @@ fn run(
     }
     // The candidate loop: every multiset decided on its own.
     let table = NormalTable::new(part);
-    let pool = pool(part);
+    let pool = pool(part, &allowed_edges(part, opts.min_edge_length));
     let max = opts.max_fingers.min(4);
     // Admitted multisets of fewer than `max` fingers, to decide redundancy.
     let mut admitted: HashSet<Vec<Feature>> = HashSet::new();
@@ -310,12 +331,13 @@ fn run_walks(
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
     let table = &NormalTable::new(part);
+    let allowed = allowed_edges(part, opts.min_edge_length);
     // Rectilinear parts: four-edge grasps come from the sorted-list products.
     let four = opts.max_fingers >= 4;
-    let rect = if four { RectClasses::new(part) } else { None };
+    let rect = if four { RectClasses::new(part, &allowed) } else { None };
     // Other parts without antiparallel edges: four-edge grasps from the edge triples
     // (not built when only counting: the caller counts them separately).
-    let triples = if four && rect.is_none() && !counting { EdgeTriples::new(table, part.len()) } else { None };
+    let triples = if four && rect.is_none() && !counting { EdgeTriples::new(table, part.len(), &allowed) } else { None };
     let four_edges_elsewhere =
         rect.is_some() || triples.is_some() || (counting && four && EdgeTriples::applicable(table, part.len()));
     // Witnesses are built in parallel, a batch at a time, and emitted in order.
@@ -355,6 +377,7 @@ fn run_walks(
                 items: items.as_ref(),
                 ext: &ext,
                 count_only,
+                allowed: &allowed,
             };
             let firsts: Vec<usize> = (0..walker.firsts(nv, ne)).collect();
             for group in firsts.chunks(16) {
@@ -497,7 +520,7 @@ mod tests {
     #[test]
     fn counts_match_the_generator() {
         let p = Polygon::new(vec![[0., 0.], [3., 0.], [3., 1.], [1., 1.], [1., 3.], [0., 3.]]).unwrap();
-        let pool = pool(&p);
+        let pool = pool(&p, &allowed_edges(&p, 0.0));
         for k in 2..=4 {
             let mut all = Vec::new();
             for f in 0..pool.len() {

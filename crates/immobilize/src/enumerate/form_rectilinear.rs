@@ -39,13 +39,17 @@ pub struct RectClasses {
 }
 
 impl RectClasses {
-    pub fn new(part: &Polygon) -> Option<RectClasses> {
+    /// The classes of the `allowed` edges.
+    pub fn new(part: &Polygon, allowed: &[bool]) -> Option<RectClasses> {
         if !part.is_rectilinear() {
             return None;
         }
         let sigma = part.sigma();
         let mut c = RectClasses { e: vec![], w: vec![], n: vec![], s: vec![] };
         for i in 0..part.len() {
+            if !allowed[i] {
+                continue;
+            }
             let (a, b) = part.edge(i);
             if a[0] == b[0] {
                 // vertical: inward normal sigma (-dy, 0)

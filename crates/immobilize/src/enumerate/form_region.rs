@@ -647,33 +647,66 @@ impl Ord for Ranked {
 /// most robust region, best first ([`RankOptions`]: the best `top`, those of margin at
 /// least `min_margin`). Each record's witness is its region's centre.
 ///
-/// The enumeration streams; a combination is ranked only when the cheap bound (half its
-/// shortest edge) can beat the current `top`-th margin and `min_margin`, and its pairs of
-/// circuits are cut by their own bounds the same way. Memory: the kept records.
+/// **Bounds.** A region's margin is below half of each of its edges, so:
+/// - edges shorter than `2 min_margin` are left out of the enumeration altogether (the
+///   minimal combinations of the other features are exactly the part's minimal
+///   combinations without them);
+/// - with `top`, the enumeration first runs on the longest edges only (the 16 longest,
+///   then 64, 256, ...: every edge at least `L` long): when `top` combinations reach
+///   `L / 2`, nothing outside can beat them and the answer is final;
+/// - within a run, a combination is ranked only when half its shortest edge reaches the
+///   current `top`-th margin, and its pairs of circuits only when their own bound does.
+///
+/// Memory: the kept records.
 pub fn rank_form_polygon(
     part: &Polygon,
     opts: super::FormOptions,
     rank: RankOptions,
-    progress: impl FnMut(u64, u64) -> bool,
+    mut progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<Vec<FormGrasp>> {
+    if rank.top == Some(0) {
+        return Ok(Vec::new());
+    }
+    let floor_len = 2.0 * rank.min_margin;
+    let Some(top) = rank.top else {
+        return rank_pass(part, opts, rank, floor_len, &mut progress);
+    };
+    let mut lengths: Vec<f64> = (0..part.len()).map(|e| part.edge_length(e)).collect();
+    lengths.sort_by(|a, b| b.total_cmp(a));
+    let mut take = 16usize;
+    loop {
+        let last = take >= lengths.len();
+        let len = if last { floor_len } else { lengths[take - 1].max(floor_len) };
+        let out = rank_pass(part, opts, rank, len, &mut progress)?;
+        // Every combination left out has an edge shorter than `len`: margin < len / 2.
+        let kth = if out.len() >= top { out[top - 1].region.as_ref().map_or(0.0, |r| r.margin) } else { -1.0 };
+        if last || len <= floor_len || kth >= 0.5 * len {
+            return Ok(out);
+        }
+        take *= 4;
+    }
+}
+
+/// One ranked enumeration with the edges shorter than `min_len` left out.
+fn rank_pass(
+    part: &Polygon,
+    opts: super::FormOptions,
+    rank: RankOptions,
+    min_len: f64,
+    progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> std::io::Result<Vec<FormGrasp>> {
     use rayon::prelude::*;
-    let opts = super::FormOptions { witnesses: false, include_redundant: false, ..opts };
+    let opts = super::FormOptions { witnesses: false, include_redundant: false, min_edge_length: min_len, ..opts };
     let top = rank.top.unwrap_or(usize::MAX);
     let mut heap: std::collections::BinaryHeap<Ranked> = std::collections::BinaryHeap::new();
     // Without `top` every record is kept: a plain vector, sorted once.
     let mut all: Vec<Ranked> = Vec::new();
-    if top == 0 {
-        return Ok(Vec::new());
-    }
     super::enumerate_form_polygon_batched(
         part,
         opts,
         |batch| {
-            let floor = |heap: &std::collections::BinaryHeap<Ranked>| -> f64 {
-                let kth = if rank.top.is_some() && heap.len() >= top { heap.peek().map_or(0.0, |r| r.1) } else { 0.0 };
-                kth.max(rank.min_margin)
-            };
-            let beat = floor(&heap);
+            let kth = if rank.top.is_some() && heap.len() >= top { heap.peek().map_or(0.0, |r| r.1) } else { 0.0 };
+            let beat = kth.max(rank.min_margin);
             let found: Vec<Option<Ranked>> = batch
                 .par_iter()
                 .map(|g| {
@@ -706,7 +739,7 @@ pub fn rank_form_polygon(
             }
             Ok(())
         },
-        progress,
+        &mut *progress,
     )?;
     let mut out: Vec<Ranked> = if rank.top.is_none() { all } else { heap.into_vec() };
     out.par_sort_unstable();
@@ -1348,5 +1381,53 @@ mod tests {
             }
         }
         assert!(cut >= 1, "a part large enough for the bounds to cut");
+    }
+    #[test]
+    fn masked_enumeration_is_the_filtered_enumeration() {
+        let mut ps = parts();
+        ps.push(star(28, 11, false));
+        ps.push(star(24, 12, true));
+        let mut comb = vec![[0.0, 0.0], [9.0, 0.0], [9.0, 3.0]];
+        for k in 0..4 {
+            let x = 9.0 - 2.0 * k as f64 - 1.0;
+            comb.extend([[x, 3.0], [x, 1.0], [x - 1.0, 1.0], [x - 1.0, 3.0]]);
+        }
+        comb.push([0.0, 3.0]);
+        ps.push(Polygon::new(comb).unwrap());
+        let mut cut = 0;
+        for part in ps {
+            let all = minimal(&part);
+            let mut lens: Vec<f64> = (0..part.len()).map(|e| part.edge_length(e)).collect();
+            lens.sort_by(f64::total_cmp);
+            for q in [0.25, 0.5, 0.8] {
+                let l = lens[(q * lens.len() as f64) as usize];
+                for fast in [true, false] {
+                    let opts = FormOptions { witnesses: false, min_edge_length: l, fast_routines: fast, ..Default::default() };
+                    let mut got = Vec::new();
+                    enumerate_form_polygon(&part, opts, |g| {
+                        got.push(g.features);
+                        Ok(())
+                    }, |_, _| true)
+                    .unwrap();
+                    let mut want: Vec<Vec<Feature>> = all
+                        .iter()
+                        .filter(|fs| fs.iter().all(|f| match f {
+                            Feature::Edge(e) => part.edge_length(*e) >= l,
+                            Feature::Vertex(_) => true,
+                        }))
+                        .cloned()
+                        .collect();
+                    got.sort();
+                    want.sort();
+                    assert_eq!(got, want, "min length {l} fast {fast}");
+                    let c = crate::enumerate::count_form_polygon(&part, opts);
+                    assert_eq!(c.values().sum::<u64>() as usize, want.len());
+                    if want.len() < all.len() {
+                        cut += 1;
+                    }
+                }
+            }
+        }
+        assert!(cut > 20, "{cut}");
     }
 }

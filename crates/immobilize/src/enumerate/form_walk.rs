@@ -714,6 +714,8 @@ pub struct Walker<'a> {
     pub ext: &'a ExtMap,
     /// Count the candidates instead of listing them.
     pub count_only: bool,
+    /// The edges that may carry fingers.
+    pub allowed: &'a [bool],
 }
 
 /// What one first choice of a walk found.
@@ -750,11 +752,17 @@ impl Walker<'_> {
         if nv == 0 {
             // Four edges; `first` is a sorted position: the smallest-angle edge.
             let e1 = self.idx.order[first];
+            if !self.allowed[e1] {
+                return found;
+            }
             let fr = self.idx.frame_from_edge(e1);
             cur.push(Feature::Edge(e1));
             self.walk_edges(&fr, &mut cur, ne - 1, first, Some(first), false, fr.end0, &cut, &mut leaf);
         } else if self.edge_first(nv, ne) {
             // Edge first, so that the vertex cuts apply.
+            if !self.allowed[first] {
+                return found;
+            }
             cur.push(Feature::Edge(first));
             dirs.push(first);
             if self.idx.vertices_may_close(self.idx.gap(self.table, &dirs), None) {
@@ -845,7 +853,7 @@ impl Walker<'_> {
             let red = Redundancy::new(self, cur, fr, lo, hi - lo);
             for rot in lo..hi {
                 let x = idx.edge_at(fr, rot);
-                if last == Some(rot) && Self::twice(cur, x) {
+                if (last == Some(rot) && Self::twice(cur, x)) || !self.allowed[x] {
                     continue;
                 }
                 cur.push(Feature::Edge(x));
@@ -860,7 +868,7 @@ impl Walker<'_> {
         }
         for rot in lo..hi {
             let x = idx.edge_at(fr, rot);
-            if last == Some(rot) && Self::twice(cur, x) {
+            if (last == Some(rot) && Self::twice(cur, x)) || !self.allowed[x] {
                 continue;
             }
             let now_covered = covered || rot >= fr.threshold;
@@ -987,7 +995,7 @@ impl Walker<'_> {
             }
             let rot = lo + j;
             let z = self.idx.edge_at(fr, rot);
-            if last == Some(rot) && Self::twice(cur, z) {
+            if (last == Some(rot) && Self::twice(cur, z)) || !self.allowed[z] {
                 continue;
             }
             cur.push(Feature::Edge(z));

@@ -1916,6 +1916,7 @@ fn run(
                 witnesses,
                 fast_routines: true,
                 bit_tables: true,
+                min_edge_length: 0.0,
             };
             super::form_polygon::enumerate_form_polygon(
                 part,
