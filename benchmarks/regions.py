@@ -112,7 +112,7 @@ def main() -> None:
                   f"top-10 {row['top10_seconds']:.2f}s top-100 {row['top100_seconds']:.2f}s {full}", flush=True)
         out["ranking"][name] = rows
     pfams = {
-        "comb": ([25, 50] if q else [25, 50, 100, 200], lambda t: comb(t), lambda p: 1.0),
+        "comb": ([25, 50] if q else [25, 50, 100], lambda t: comb(t), lambda p: 1.0),
         "star": ([20] if q else [20, 40, 60], lambda n: star(n),
                  lambda p: float(np.hypot(p.bbox[2] - p.bbox[0], p.bbox[3] - p.bbox[1])) / 20),
     }
