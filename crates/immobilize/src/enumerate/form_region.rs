@@ -284,6 +284,8 @@ fn vertex_sum(m: &Model, c: &[(usize, f64)]) -> f64 {
 struct ArcBox {
     start: Vec<f64>,
     delta: f64,
+    /// The pair of circuits `(C, C')` (indices into the model's circuits).
+    pair: (usize, usize),
 }
 
 /// A pair of circuits `(C, C')` as the bisection sees it.
@@ -395,7 +397,7 @@ fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat
     }
     let k = m.edges.len();
     if let Some(s) = pair.feasible(ub) {
-        return Some(ArcBox { start: s[..k].to_vec(), delta: ub });
+        return Some(ArcBox { start: s[..k].to_vec(), delta: ub, pair: (0, 0) });
     }
     // A feasible lower end: thin parts (slots, slits) may need a delta far below ub.
     let mut lo = ub * (1.0 / 1_073_741_824.0);
@@ -423,7 +425,7 @@ fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat
             None => hi = d,
         }
     }
-    Some(ArcBox { start: best[..k].to_vec(), delta: lo })
+    Some(ArcBox { start: best[..k].to_vec(), delta: lo, pair: (0, 0) })
 }
 
 /// Intervals (in `t`) of a box shrunk about its centre to half-width `delta`, or `None`
@@ -447,6 +449,38 @@ fn intervals_of(m: &Model, bx: &ArcBox, delta: f64) -> Option<Vec<Option<Interva
         out.push(Some((a, b)));
     }
     Some(out)
+}
+
+/// The box `iv` with every *free* interval end moved to its edge's end (no closer to the
+/// vertex than `2^-20` of the interval's length): the high-torque end of a finger outside
+/// `C` and the low-torque end of a finger outside `C'`. `H_C` only reads the high ends
+/// of `C`'s members and `L_C'` the low ends of `C'`'s, so the box still holds; the other
+/// ends bind (the box was shrunk from the optimum by `2^-20` only), so the result is a
+/// maximal box for that certificate, and independent of the order of the fingers.
+/// `None` when no end is free.
+fn extend(m: &Model, pair: (usize, usize), iv: &[Option<Interval>]) -> Option<Vec<Option<Interval>>> {
+    let (c, cp) = (&m.circuits[pair.0], &m.circuits[pair.1]);
+    let member = |circ: &[(usize, f64)], f: usize| circ.iter().any(|(j, _)| m.items[*j].edge && m.items[*j].owner == f);
+    let mut grew = false;
+    let mut out = Vec::with_capacity(iv.len());
+    for (f, x) in iv.iter().enumerate() {
+        let (Some(e), Some((a0, b0))) = (m.edges[f], *x) else {
+            out.push(*x);
+            continue;
+        };
+        // In t: the low-torque end is t = 0 when `low_at_start`.
+        let keep = (b0 - a0) * (1.0 / 1_048_576.0);
+        let (free_high, free_low) = (!member(c, f), !member(cp, f));
+        let (free_b, free_a) = if e.low_at_start { (free_high, free_low) } else { (free_low, free_high) };
+        let a = if free_a { a0.min(keep.max(f64::MIN_POSITIVE)) } else { a0 };
+        let b = if free_b { b0.max(1.0 - keep.max(f64::EPSILON)) } else { b0 };
+        if !(a > 0.0 && b < 1.0 && a <= a0 && b >= b0) {
+            return None;
+        }
+        grew |= a < a0 || b > b0;
+        out.push(Some((a, b)));
+    }
+    grew.then_some(out)
 }
 
 /// Smallest half-width of the edge intervals, in length units.
@@ -497,7 +531,7 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
             let floor = best.as_ref().map_or(0.0, |b| b.delta);
             if let Some(b) = pair_best(&m, c, cp, dmax, floor.max(beat)) {
                 if best.as_ref().map_or(true, |x| b.delta > x.delta) {
-                    best = Some(b);
+                    best = Some(ArcBox { pair: (i, j), ..b });
                 }
             }
         }
@@ -522,6 +556,12 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
                             }
                             None => failed = s,
                         }
+                    }
+                }
+                // Maximal: every interval extended until the pair's conditions bind.
+                if let Some(big) = extend(&m, bx.pair, &iv) {
+                    if region_holds(part, features, &big) {
+                        iv = big;
                     }
                 }
                 let margin = half_width(part, features, &iv);
