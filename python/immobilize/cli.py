@@ -15,6 +15,7 @@ traceback.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -311,7 +312,7 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
         raise click.UsageError("--kind all writes JSONL only (the CSV columns differ per kind)")
     sys.stdout.flush()
     written = 0
-    try:
+    with _writing(progress):
         if output is not None and len(jobs) > 1:
             open(output, "w").close()  # one file for all kinds, appended in turn
         for k, m in jobs:
@@ -320,13 +321,6 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
                                             max_fingers=fingers[k], progress=progress,
                                             append=len(jobs) > 1, rank=rank, top=top,
                                             min_margin=min_margin)
-    except OSError as exc:
-        if isinstance(exc, BrokenPipeError):
-            raise
-        raise _OutputError(str(exc)) from None
-    finally:
-        if progress is not None:
-            click.echo("", err=True)
     if output is not None:
         click.echo(f"wrote {written} records to {output}", err=True)
 
@@ -363,7 +357,7 @@ def regions(part: str, epsilon: float, fmt: str, output: str | None, count_only:
         raise click.UsageError(f"--epsilon {epsilon}: expected a finite patch length > 0")
     polygon = _read_part(part)
     progress = _progress_bar() if sys.stderr.isatty() else None
-    try:
+    with _writing(progress):
         if count_only:
             click.echo(json.dumps(polygon.count_regions(epsilon, max_fingers=max_fingers,
                                                         progress=progress)))
@@ -373,13 +367,6 @@ def regions(part: str, epsilon: float, fmt: str, output: str | None, count_only:
                                       max_fingers=max_fingers, progress=progress)
             if output is not None:
                 click.echo(f"wrote {n} records to {output}", err=True)
-    except OSError as exc:
-        if isinstance(exc, BrokenPipeError):
-            raise
-        raise _OutputError(str(exc)) from None
-    finally:
-        if progress is not None:
-            click.echo("", err=True)
     if picture is not None:
         _plot_best(polygon, picture, top, max_fingers)
 
@@ -414,6 +401,21 @@ def _plot_best(polygon: Polygon, picture: str, top: int, max_fingers: int) -> No
     except OSError as exc:
         raise _OutputError(f"{picture}: cannot write file: {exc.strerror or exc}") from None
     click.echo(f"wrote {picture} ({len(records)} most robust grasps)", err=True)
+
+
+@contextlib.contextmanager
+def _writing(progress):
+    """Around writing records: an unwritable output is a one-line error (a closed pipe
+    is left to ``main``), and the progress line is ended."""
+    try:
+        yield
+    except OSError as exc:
+        if isinstance(exc, BrokenPipeError):
+            raise
+        raise _OutputError(str(exc)) from None
+    finally:
+        if progress is not None:
+            click.echo("", err=True)
 
 
 def _progress_bar():

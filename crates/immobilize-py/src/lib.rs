@@ -486,16 +486,7 @@ impl Polygon {
             })?;
             w.finish()
         });
-        match result {
-            Ok(n) => Ok(n),
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {
-                Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
-                Err(pyo3::exceptions::PyBrokenPipeError::new_err(e.to_string()))
-            }
-            Err(e) => Err(pyo3::exceptions::PyOSError::new_err(e.to_string())),
-        }
+        written(result)
     }
 
     /// The most robust region of a combination: `(margin, intervals, witness)` with one
@@ -687,16 +678,7 @@ impl Polygon {
             out.flush()?;
             Ok(n)
         });
-        match result {
-            Ok(n) => Ok(n),
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {
-                Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
-                Err(pyo3::exceptions::PyBrokenPipeError::new_err(e.to_string()))
-            }
-            Err(e) => Err(pyo3::exceptions::PyOSError::new_err(e.to_string())),
-        }
+        written(result)
     }
 
     #[pyo3(signature = (fingers, mu=None))]
@@ -874,6 +856,21 @@ fn report(progress: &Option<Py<PyAny>>, done: u64, total: u64) -> bool {
             None => true,
         }
     })
+}
+
+/// The number of records a writer wrote, or its error as Python sees it: Ctrl-C as
+/// `KeyboardInterrupt`, a closed pipe as `BrokenPipeError`, the rest as `OSError`.
+fn written(result: std::io::Result<u64>) -> PyResult<u64> {
+    match result {
+        Ok(n) => Ok(n),
+        Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {
+            Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            Err(pyo3::exceptions::PyBrokenPipeError::new_err(e.to_string()))
+        }
+        Err(e) => Err(pyo3::exceptions::PyOSError::new_err(e.to_string())),
+    }
 }
 
 fn check_epsilon(epsilon: f64) -> PyResult<()> {

@@ -145,6 +145,20 @@ fn feature(out: &mut Vec<u8>, f: &Feature) {
     uint(out, i);
 }
 
+/// `"e0", "e5", "v3"], "fingers": 3`: the features of a JSONL record (after its `[`).
+fn json_features(out: &mut Vec<u8>, features: &[Feature]) {
+    for (i, f) in features.iter().enumerate() {
+        if i > 0 {
+            out.extend_from_slice(b", ");
+        }
+        out.push(b'"');
+        feature(out, f);
+        out.push(b'"');
+    }
+    out.extend_from_slice(b"], \"fingers\": ");
+    uint(out, features.len());
+}
+
 /// `e0:0.31:0.52 v3`: each edge finger's interval, vertex fingers by name.
 fn region_text(out: &mut Vec<u8>, features: &[Feature], iv: &[Option<(f64, f64)>]) {
     for (i, (f, x)) in features.iter().zip(iv).enumerate() {
@@ -202,16 +216,7 @@ impl PatchShape {
         out.extend_from_slice(&self.head);
         match self.format {
             RecordFormat::Jsonl => {
-                for (i, f) in features.iter().enumerate() {
-                    if i > 0 {
-                        out.extend_from_slice(b", ");
-                    }
-                    out.push(b'"');
-                    feature(out, f);
-                    out.push(b'"');
-                }
-                out.extend_from_slice(b"], \"fingers\": ");
-                uint(out, features.len());
+                json_features(out, features);
                 out.extend_from_slice(b", \"patches\": [");
                 for (i, (f, x)) in features.iter().zip(iv).enumerate() {
                     if i > 0 {
@@ -271,16 +276,7 @@ impl RecordFormat {
         match self {
             RecordFormat::Jsonl => {
                 out.extend_from_slice(head);
-                for (i, f) in g.features.iter().enumerate() {
-                    if i > 0 {
-                        out.extend_from_slice(b", ");
-                    }
-                    out.push(b'"');
-                    feature(out, f);
-                    out.push(b'"');
-                }
-                out.extend_from_slice(b"], \"fingers\": ");
-                uint(out, g.features.len());
+                json_features(out, &g.features);
                 out.extend_from_slice(b", \"redundant\": ");
                 out.extend_from_slice(boolean(g.redundant));
                 out.extend_from_slice(b", \"witness\": [");
