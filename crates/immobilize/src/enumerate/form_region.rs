@@ -26,8 +26,10 @@
 //! one condition against the other, a fractional knapsack. Feasibility is monotone in
 //! `delta`, so bisection finds the best `delta` of each pair, and the best pair wins. The
 //! box found (in doubles) is shrunk about its centre by a relative `2^-20` and then
-//! confirmed by the exact test above; should that fail it is shrunk further. The margin
-//! is the half-width of the confirmed box (a construction); that the box holds is exact.
+//! confirmed by the exact test above; should that fail it is shrunk further. It is then
+//! made maximal (the interval ends neither condition reads move to the edges' ends) and
+//! confirmed again. The margin is the smallest half-width of the confirmed box (a
+//! construction); that the box holds is exact.
 //!
 //! **Patches** (chapter 7): edge `i` is cut into closed patches `[t_k, t_{k+1}]`,
 //! `t_k = fl(fl(k eps) / l_i)` with `l_i = fl(sqrt(dx^2 + dy^2))`, for every `k` with
@@ -201,10 +203,6 @@ struct Model {
     circuits: Vec<Vec<(usize, f64)>>,
 }
 
-fn ring_f64<R: Ring + ToF64>(x: &R) -> f64 {
-    x.to_f64()
-}
-
 /// Nearest double of a ring value (constructions only).
 pub(crate) trait ToF64 {
     fn to_f64(&self) -> f64;
@@ -223,11 +221,11 @@ impl ToF64 for Dyadic {
 fn model(part: &Polygon, features: &[Feature]) -> Model {
     let approx = normals::<Approx>(part, features);
     let circ: Vec<Vec<(usize, f64)>> = match circuits(&approx) {
-        Some(c) => c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, ring_f64(w))).collect()).collect(),
+        Some(c) => c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, ToF64::to_f64(w))).collect()).collect(),
         None => {
             let ex = normals::<Dyadic>(part, features);
             let c = circuits(&ex).expect("exact");
-            c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, ring_f64(w))).collect()).collect()
+            c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, ToF64::to_f64(w))).collect()).collect()
         }
     };
     let b = part.bbox();
