@@ -64,6 +64,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from immobilize import Finger, Polygon  # noqa: E402
+from immobilize.records import read_grasp_records  # noqa: E402
 
 from reference.enumerate_form import canonical, combination_type, verify_witness  # noqa: E402
 from reference.polygons import (  # noqa: E402
@@ -477,7 +478,7 @@ def test_thin_slot_region_is_not_degenerate(w):
     assert reg["margin"] >= known_margin, (w, reg, known, known_margin)
 
 
-def test_region_of_a_combination_without_double_placements():
+def test_region_of_a_combination_without_double_placements(tmp_path):
     """regular(6) (a float hexagon) with (e0, e0, e1, e4): it admits form closure
     (exact witness, not a double). Whatever the engine answers must be a region: None,
     or an interval per edge finger, a witness of edge fingers, and a ranked row whose
@@ -495,6 +496,15 @@ def test_region_of_a_combination_without_double_placements():
         assert part.check(reg["witness"]).form_closure, [str(w) for w in reg["witness"]]
     else:
         assert all("t_min" in x and "t_max" in x for x in reg["region"]), reg["region"]
+    # its ranked record reads back: "region": null, margin 0, the exact witness
+    out = tmp_path / "ranked.jsonl"
+    part.write_grasps(out, rank="margin")
+    recs = [json.loads(line) for line in out.read_text().splitlines()]
+    rec = next(r for r in recs if r["features"] == ms)
+    if reg["region"] is None:
+        assert rec["region"] is None and rec["margin"] == 0.0, rec
+        assert all("t_exact" in w for w in rec["witness"]), rec["witness"]
+    assert len(read_grasp_records(out)) == len(recs)
     rows = [r for r in part.enumerate("form", rank="margin") if Polygon.feature_names(r) == ms]
     assert len(rows) == 1
     row = rows[0]

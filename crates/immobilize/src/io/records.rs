@@ -304,11 +304,14 @@ impl RecordFormat {
                         }
                     }
                 }
+                // The tail closes the witness list, or the region list that follows it.
+                let mut tail = tail;
                 if let Some(r) = g.region.as_ref().filter(|r| r.exact.is_some()) {
                     // No box of doubles holds: the exact witness only.
                     out.extend_from_slice(b"], \"margin\": ");
                     num(out, r.margin);
                     out.extend_from_slice(b", \"region\": null");
+                    tail = &tail[1..];
                 } else if let Some(r) = &g.region {
                     out.extend_from_slice(b"], \"margin\": ");
                     num(out, r.margin);
