@@ -95,13 +95,23 @@ def test_every_grasp_in_the_table(part, page):
     assert "cap" not in page.split('id="grasps"')[1].split("<table")[0]
 
 
-def test_best_form_grasps_have_the_largest_margins(page):
-    margins = sorted((r[5] for r in _data(page)["rows"] if r[0] == "form"), reverse=True)
+def test_best_form_grasps_are_the_most_robust(page, part):
     best = page.split('id="best"')[1].split('id="grasps"')[0]
     drawn = [int(n) for n in re.findall(r'class="title"[^>]*>#(\d+)  form', best)]
-    assert len(drawn) == 6
-    by_number = {r[1]: r[5] for r in _data(page)["rows"] if r[0] == "form"}
-    assert [by_number[n] for n in drawn] == margins[:6]
+    assert drawn == [1, 2, 3, 4, 5, 6]
+    # the six of the ranked enumeration, each drawn with its region's bands
+    ranked = part.enumerate("form", top=6)
+    form = best.split('id="best-form-arrow"')[1].split('id="best-force-arrow"')[0]
+    for row in ranked:
+        names = Polygon.feature_names(row)
+        label = " ".join(n if n[0] == "v" else f"{n}:{float(row['t'][j]):.3g}"
+                         for j, n in enumerate(names))
+        assert label in form, label
+    assert form.count('class="region"') >= sum(
+        sum(1 for n in Polygon.feature_names(r) if n[0] == "e") for r in ranked)
+    # the best is at least as robust as any witness in the table
+    margins = [r[5] for r in _data(page)["rows"] if r[0] == "form"]
+    assert float(ranked["margin"][0]) >= max(margins) * (1 - 1e-9)
     force = [int(n) for n in re.findall(r'class="title"[^>]*>#(\d+)  force', best)]
     assert len(force) == 6
 

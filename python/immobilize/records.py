@@ -330,6 +330,8 @@ def records_from_array(grasps, kind: str = "form", *, mu=None,
         Their friction coefficient (force closure).
     margins : sequence of float, optional
         A margin per row (NaN for none), e.g. from ``Polygon.check_batch(margin=True)``.
+        Rows of ``Polygon.enumerate(..., rank="margin")`` bring their own margin and
+        ``region`` instead.
     part : Polygon, optional
         For a row flagged ``t_rounded``, take the exact witness from
         :meth:`Polygon.witness` (of the same kind) instead of the rounded ``t``.
@@ -342,6 +344,7 @@ def records_from_array(grasps, kind: str = "form", *, mu=None,
     '1v+2e'
     """
     mu = as_mu(mu)
+    ranked = grasps.dtype.names is not None and "t_min" in grasps.dtype.names
     out = []
     for j, row in enumerate(grasps):
         k = int(row["fingers"])
@@ -355,8 +358,18 @@ def records_from_array(grasps, kind: str = "form", *, mu=None,
         margin = None
         if margins is not None and math.isfinite(margins[j]):
             margin = float(margins[j])
+        region = None
+        if ranked:
+            # rows of enumerate(rank="margin"): the row's margin and region (none when no
+            # box of doubles holds: NaN intervals)
+            margin = float(row["margin"])
+            if all(name[0] == "v" or math.isfinite(row["t_min"][i]) for i, name in enumerate(names)):
+                region = tuple({"feature": name} if name[0] == "v" else
+                               {"feature": name, "t_min": float(row["t_min"][i]),
+                                "t_max": float(row["t_max"][i])}
+                               for i, name in enumerate(names))
         out.append(GraspRecord(kind=kind, features=tuple(sorted((f.feature for f in fingers),
                                                                 key=_feature_key)),
                                witness=fingers, mu=mu, redundant=bool(row["redundant"]),
-                               margin=margin))
+                               margin=margin, region=region))
     return out

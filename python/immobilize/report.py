@@ -9,11 +9,10 @@ external resource, so it opens offline and can be mailed as is):
   always (minimal combinations of at most four frictionless fingers), force closure
   when ``mu`` is given (at most three fingers with Coulomb friction ``mu``).
 - **Best grasps**, drawn as small multiples (:func:`immobilize.plot.render_grasps_svg`).
-  Form closure: the ``best`` combinations whose enumerated witness placement has the
-  largest ``margin`` (``Polygon.check_batch(margin=True)``; docs/theory.md defines the
-  margin) among the first ``max_rows`` enumerated; ties keep enumeration order. This
-  ranks the witnesses the enumerator chose, not the best placement of each combination
-  (ranking by margin in the engine is still to come). Force closure: the first ``best``
+  Form closure: the ``best`` most robust combinations of the whole enumeration
+  (``Polygon.enumerate("form", top=best)``: each with its independent region, ranked by
+  its margin, docs/theory.md), drawn at the region's centre with the region's intervals.
+  Force closure: the first ``best``
   combinations with the fewest fingers, in enumeration order (there is no force-closure
   quality measure yet).
 - **All grasps**: a table with one row per combination (kind, number in enumeration
@@ -155,13 +154,16 @@ def _margins(part, rows) -> np.ndarray:
 
 
 def _best(part, table: _Rows, best: int) -> list[GraspRecord]:
-    """Form: largest margin first; force: fewest fingers first; second order: fewest
-    fingers, then the largest clearance; ties in enumeration order."""
+    """Form: the most robust combinations of the whole enumeration, each with its
+    independent region (``Polygon.enumerate("form", top=best)``), numbered by rank;
+    force: fewest fingers first; second order: fewest fingers, then the largest
+    clearance; ties in enumeration order (numbered by table row)."""
     n = len(table.rows)
     if table.kind == "form":
-        key = np.where(np.isnan(table.margins), -np.inf, table.margins)
-        order = np.lexsort((np.arange(n), -key))
-    elif table.kind == "second-order" and n:
+        ranked = part.enumerate("form", top=best)
+        records = records_from_array(ranked, "form", part=part)
+        return [_numbered(r, k + 1) for k, r in enumerate(records)]
+    if table.kind == "second-order" and n:
         clear = np.where(np.isnan(table.rows["clearance"]), -np.inf, table.rows["clearance"])
         order = np.lexsort((np.arange(n), -clear, table.rows["fingers"]))
     else:
@@ -229,11 +231,11 @@ def _page(part, mu, title, counts, total, tables, chosen, max_rows) -> str:
         "<h2>Best grasps</h2>",
     ]
     n_form = len(tables["form"].rows)
-    out.append(f"<p>Form closure: the combinations whose witness placement has the largest "
-               f"margin (how far every edge finger may slide and the grasp still holds, in "
-               f"the part's unit) among the {n_form:,} enumerated"
-               + (" first" if total["form"] > n_form else "") + ". Numbers are the rows of "
-               "the table below.</p>")
+    out.append(f"<p>Form closure: the most robust of all {total['form']:,} combinations, "
+               "each with its independent region (green bands: any placement with every "
+               "finger inside its band holds the part), ranked by its margin (the "
+               "smallest half-width, in the part's unit); the drawn placement is the "
+               "region's centre. Numbers are ranks.</p>")
     out.append(_figure(part, chosen["form"], None, title, "best-form", "form closure",
                        total["form"]))
     if mu is not None:
