@@ -218,16 +218,7 @@ impl ToF64 for Dyadic {
     }
 }
 
-fn model(part: &Polygon, features: &[Feature]) -> Model {
-    let approx = normals::<Approx>(part, features);
-    let circ: Vec<Vec<(usize, f64)>> = match circuits(&approx) {
-        Some(c) => c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, ToF64::to_f64(w))).collect()).collect(),
-        None => {
-            let ex = normals::<Dyadic>(part, features);
-            let c = circuits(&ex).expect("exact");
-            c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, ToF64::to_f64(w))).collect()).collect()
-        }
-    };
+fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, f64)>>) -> Model {
     let b = part.bbox();
     let centre = [0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])];
     let up = part.sigma() > 0.0;
@@ -263,7 +254,6 @@ fn model(part: &Polygon, features: &[Feature]) -> Model {
             }
         }
     }
-    debug_assert_eq!(items.len(), approx.len());
     Model { items, edges, circuits: circ }
 }
 
@@ -518,7 +508,16 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
         let iv = vec![None; features.len()];
         return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.diameter_bound(), exact: None });
     }
-    let m = model(part, features);
+    let flags = Flags::new(part, features);
+    let covered = flags.covered();
+    // The exact box test with the circuits computed once.
+    let region_holds = |_: &Polygon, _: &[Feature], iv: &[Option<Interval>]| -> bool {
+        covered && {
+            let (neg, pos) = flags.of(iv);
+            neg && pos
+        }
+    };
+    let m = model(part, features, flags.weights());
     let dmax = m.edges.iter().flatten().map(|e| 0.5 * e.len).fold(f64::INFINITY, f64::min);
     let mut best: Option<ArcBox> = None;
     for (i, c) in m.circuits.iter().enumerate() {
@@ -606,7 +605,7 @@ pub fn placement_margin(part: &Polygon, fingers: &[Finger]) -> f64 {
             Finger::Vertex { vertex } => Feature::Vertex(*vertex),
         })
         .collect();
-    let m = model(part, &features);
+    let m = model(part, &features, Flags::new(part, &features).weights());
     let mut cap = part.diameter_bound();
     // Arc position of each edge finger from its low-torque end.
     let mut pos = vec![0.0; fingers.len()];
@@ -807,11 +806,43 @@ pub fn patch_grid(part: &Polygon, e: usize, eps: f64) -> Vec<f64> {
 struct Flags<'a> {
     part: &'a Polygon,
     features: &'a [Feature],
+    /// The filtered normals of the combination (torques over whole edges).
+    approx_ns: Vec<Normal<Approx>>,
     approx: Option<Vec<Circuit<Approx>>>,
     exact: std::cell::OnceCell<Vec<Circuit<Dyadic>>>,
 }
 
-impl Flags<'_> {
+impl<'a> Flags<'a> {
+    /// The circuits of a combination's normals, computed once for all its boxes (they
+    /// depend on the normals only).
+    fn new(part: &'a Polygon, features: &'a [Feature]) -> Flags<'a> {
+        let approx_ns = normals::<Approx>(part, features);
+        let approx = circuits(&approx_ns);
+        Flags { part, features, approx_ns, approx, exact: std::cell::OnceCell::new() }
+    }
+
+    fn exact_circuits(&self) -> &[Circuit<Dyadic>] {
+        self.exact.get_or_init(|| circuits(&normals::<Dyadic>(self.part, self.features)).expect("exact"))
+    }
+
+    /// Do the circuits cover every normal (and the normals span the plane)? Exactly.
+    fn covered(&self) -> bool {
+        if let Some(v) = self.approx.as_ref().and_then(|c| covered(&self.approx_ns, c)) {
+            return v;
+        }
+        covered(&normals::<Dyadic>(self.part, self.features), self.exact_circuits()).expect("exact")
+    }
+
+    /// The circuits' weights in doubles (constructions).
+    fn weights(&self) -> Vec<Vec<(usize, f64)>> {
+        let conv = |c: &Circuit<_>| -> Vec<(usize, f64)> { c.members.iter().map(|(j, w)| (*j, ToF64::to_f64(w))).collect() };
+        match &self.approx {
+            Some(c) => c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, w.v)).collect()).collect(),
+            None => self.exact_circuits().iter().map(conv).collect(),
+        }
+    }
+
+    /// `(some circuit has H < 0, some has L > 0)` over the box, exactly.
     fn of(&self, iv: &[Option<Interval>]) -> (bool, bool) {
         if let Some(c) = &self.approx {
             if let Some(v) = box_flags(&box_normals::<Approx>(self.part, self.features, iv), c) {
@@ -819,8 +850,7 @@ impl Flags<'_> {
             }
         }
         let ns = box_normals::<Dyadic>(self.part, self.features, iv);
-        let c = self.exact.get_or_init(|| circuits(&normals::<Dyadic>(self.part, self.features)).expect("exact"));
-        box_flags(&ns, c).expect("the exact kernel always decides")
+        box_flags(&ns, self.exact_circuits()).expect("the exact kernel always decides")
     }
 }
 
@@ -837,20 +867,11 @@ pub fn patch_tuples(
     count_only: bool,
 ) -> std::io::Result<u64> {
     let k = features.len();
-    let approx_ns = normals::<Approx>(part, features);
-    let approx = circuits(&approx_ns);
-    let flags = Flags { part, features, approx, exact: std::cell::OnceCell::new() };
-    let cov = match &flags.approx {
-        Some(c) => covered(&approx_ns, c),
-        None => None,
-    }
-    .unwrap_or_else(|| {
-        let ex = normals::<Dyadic>(part, features);
-        covered(&ex, flags.exact.get_or_init(|| circuits(&ex).expect("exact"))).expect("exact")
-    });
-    if !cov {
+    let flags = Flags::new(part, features);
+    if !flags.covered() {
         return Ok(0);
     }
+    let approx_ns = &flags.approx_ns;
     let up = part.sigma() > 0.0;
     let edge_fingers: Vec<usize> = (0..k).filter(|&f| matches!(features[f], Feature::Edge(_))).collect();
     let grid: Vec<Option<&Vec<f64>>> = features
