@@ -153,15 +153,6 @@ fn covered<R: Ring>(ns: &[Normal<R>], circ: &[Circuit<R>]) -> Option<bool> {
     Some(cov.iter().all(|&c| c))
 }
 
-fn holds_in<R: Ring>(ns: &[Normal<R>]) -> Option<bool> {
-    let circ = circuits(ns)?;
-    if !covered(ns, &circ)? {
-        return Some(false);
-    }
-    let (neg, pos) = box_flags(ns, &circ)?;
-    Some(neg && pos)
-}
-
 /// Exactly: does every placement with each edge finger in its closed interval (and the
 /// vertex fingers at their vertices) hold the part in form closure? `intervals` is
 /// aligned with `features`; an interval may be a single point and may reach the edge's
@@ -169,10 +160,7 @@ fn holds_in<R: Ring>(ns: &[Normal<R>]) -> Option<bool> {
 /// that edge's normal there).
 pub fn region_holds(part: &Polygon, features: &[Feature], intervals: &[Option<Interval>]) -> bool {
     assert_eq!(features.len(), intervals.len());
-    if let Some(v) = holds_in(&box_normals::<Approx>(part, features, intervals)) {
-        return v;
-    }
-    holds_in(&box_normals::<Dyadic>(part, features, intervals)).expect("the exact kernel always decides")
+    Flags::new(part, features).holds(intervals)
 }
 
 /// One force direction with its torques in doubles, about the part's centre.
@@ -508,15 +496,8 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
         let iv = vec![None; features.len()];
         return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.diameter_bound(), exact: None });
     }
+    // The exact box tests below share the combination's circuits.
     let flags = Flags::new(part, features);
-    let covered = flags.covered();
-    // The exact box test with the circuits computed once.
-    let region_holds = |_: &Polygon, _: &[Feature], iv: &[Option<Interval>]| -> bool {
-        covered && {
-            let (neg, pos) = flags.of(iv);
-            neg && pos
-        }
-    };
     let m = model(part, features, flags.weights());
     let dmax = m.edges.iter().flatten().map(|e| 0.5 * e.len).fold(f64::INFINITY, f64::min);
     let mut best: Option<ArcBox> = None;
@@ -535,7 +516,7 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
     }
     if let Some(bx) = best {
         let holds = |s: f64| -> Option<Vec<Option<Interval>>> {
-            intervals_of(&m, &bx, bx.delta * s).filter(|iv| region_holds(part, features, iv))
+            intervals_of(&m, &bx, bx.delta * s).filter(|iv| flags.holds(iv))
         };
         let mut failed = 1.0;
         for shrink in [1.0 - 1.0 / 1_048_576.0, 1.0 - 1.0 / 4096.0, 1.0 - 1.0 / 64.0, 0.75, 0.5, 0.25, 0.0625, 1.0 / 1024.0] {
@@ -557,7 +538,7 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
                 }
                 // Maximal: every interval extended until the pair's conditions bind.
                 if let Some(big) = extend(&m, bx.pair, &iv) {
-                    if region_holds(part, features, &big) {
+                    if flags.holds(&big) {
                         iv = big;
                     }
                 }
@@ -585,7 +566,7 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
     let ok = w.iter().all(|f| match f {
         Finger::Edge { t, .. } => t.is_double(),
         Finger::Vertex { .. } => true,
-    }) && region_holds(part, features, &iv);
+    }) && flags.holds(&iv);
     if ok {
         return Some(Region { intervals: iv, margin: 0.0, exact: None });
     }
@@ -810,6 +791,7 @@ struct Flags<'a> {
     approx_ns: Vec<Normal<Approx>>,
     approx: Option<Vec<Circuit<Approx>>>,
     exact: std::cell::OnceCell<Vec<Circuit<Dyadic>>>,
+    covered: std::cell::OnceCell<bool>,
 }
 
 impl<'a> Flags<'a> {
@@ -818,19 +800,30 @@ impl<'a> Flags<'a> {
     fn new(part: &'a Polygon, features: &'a [Feature]) -> Flags<'a> {
         let approx_ns = normals::<Approx>(part, features);
         let approx = circuits(&approx_ns);
-        Flags { part, features, approx_ns, approx, exact: std::cell::OnceCell::new() }
+        Flags { part, features, approx_ns, approx, exact: std::cell::OnceCell::new(), covered: std::cell::OnceCell::new() }
     }
 
     fn exact_circuits(&self) -> &[Circuit<Dyadic>] {
         self.exact.get_or_init(|| circuits(&normals::<Dyadic>(self.part, self.features)).expect("exact"))
     }
 
-    /// Do the circuits cover every normal (and the normals span the plane)? Exactly.
+    /// Do the circuits cover every normal (and the normals span the plane)? Exactly,
+    /// once per combination.
     fn covered(&self) -> bool {
-        if let Some(v) = self.approx.as_ref().and_then(|c| covered(&self.approx_ns, c)) {
-            return v;
+        *self.covered.get_or_init(|| {
+            if let Some(v) = self.approx.as_ref().and_then(|c| covered(&self.approx_ns, c)) {
+                return v;
+            }
+            covered(&normals::<Dyadic>(self.part, self.features), self.exact_circuits()).expect("exact")
+        })
+    }
+
+    /// The box test: the circuits cover every normal, some has `H < 0`, some `L > 0`.
+    fn holds(&self, iv: &[Option<Interval>]) -> bool {
+        self.covered() && {
+            let (neg, pos) = self.of(iv);
+            neg && pos
         }
-        covered(&normals::<Dyadic>(self.part, self.features), self.exact_circuits()).expect("exact")
     }
 
     /// The circuits' weights in doubles (constructions).
