@@ -522,13 +522,7 @@ class Polygon:
         if raw is None:
             return None
         margin, intervals, fingers = raw
-        witness = []
-        for f in fingers:
-            if f[0] == "v":
-                witness.append(Finger.vertex(f[1]))
-            else:
-                t = Fraction(f[2], f[3])
-                witness.append(Finger.edge(f[1], float(t) if Fraction(float(t)) == t else t))
+        witness = _fingers_from_core(fingers)
         if intervals is None:
             return {"margin": float(margin), "region": None, "witness": witness}
         region = []
@@ -654,10 +648,7 @@ class Polygon:
         >>> part.witness(["e0", "e1"]) is None
         True
         """
-        items = []
-        for name in features:
-            f = parse_finger(name if name.startswith("v") else f"{name}:1/2")
-            items.append((f.kind, f.index))
+        items = _feature_items(features)
         if kind not in (None, "form", "force", "second-order"):
             raise InvalidGraspError(f"kind {kind!r}: expected 'form', 'force' or 'second-order'",
                                     kind="bad-kind")
@@ -667,14 +658,7 @@ class Polygon:
                                                               kind == "second-order")
         if not admits:
             return None
-        out = []
-        for f in fingers:
-            if f[0] == "v":
-                out.append(Finger.vertex(f[1]))
-            else:
-                t = Fraction(f[2], f[3])
-                out.append(Finger.edge(f[1], float(t) if Fraction(float(t)) == t else t))
-        return out
+        return _fingers_from_core(fingers)
 
     @staticmethod
     def feature_names(row) -> list[str]:
@@ -818,6 +802,19 @@ def _epsilon(epsilon) -> float:
         raise InvalidGraspError(f"epsilon = {epsilon!r}: expected a finite patch length > 0",
                                 kind="bad-epsilon")
     return e
+
+
+def _fingers_from_core(fingers) -> list[Finger]:
+    """Core finger tuples (``("v", i)``, ``("e", i, num, den)``) as Fingers, ``t`` a float
+    when it is a double, else a Fraction."""
+    out = []
+    for f in fingers:
+        if f[0] == "v":
+            out.append(Finger.vertex(f[1]))
+        else:
+            t = Fraction(f[2], f[3])
+            out.append(Finger.edge(f[1], float(t) if Fraction(float(t)) == t else t))
+    return out
 
 
 def _feature_items(features) -> list[tuple[str, int]]:

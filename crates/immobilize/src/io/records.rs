@@ -159,6 +159,30 @@ fn json_features(out: &mut Vec<u8>, features: &[Feature]) {
     uint(out, features.len());
 }
 
+/// `{"feature": "e0", "t_min": .., "t_max": ..}, {"feature": "v3"}`: one entry per finger
+/// (with `"patch": k` before the ends when `patches` are given).
+fn json_intervals(out: &mut Vec<u8>, features: &[Feature], iv: &[Option<(f64, f64)>], patches: Option<&[u32]>) {
+    for (i, (f, x)) in features.iter().zip(iv).enumerate() {
+        if i > 0 {
+            out.extend_from_slice(b", ");
+        }
+        out.extend_from_slice(b"{\"feature\": \"");
+        feature(out, f);
+        out.push(b'"');
+        if let Some((a, b)) = x {
+            if let Some(p) = patches {
+                out.extend_from_slice(b", \"patch\": ");
+                uint(out, p[i] as usize);
+            }
+            out.extend_from_slice(b", \"t_min\": ");
+            num(out, *a);
+            out.extend_from_slice(b", \"t_max\": ");
+            num(out, *b);
+        }
+        out.push(b'}');
+    }
+}
+
 /// `e0:0.31:0.52 v3`: each edge finger's interval, vertex fingers by name.
 fn region_text(out: &mut Vec<u8>, features: &[Feature], iv: &[Option<(f64, f64)>]) {
     for (i, (f, x)) in features.iter().zip(iv).enumerate() {
@@ -218,23 +242,7 @@ impl PatchShape {
             RecordFormat::Jsonl => {
                 json_features(out, features);
                 out.extend_from_slice(b", \"patches\": [");
-                for (i, (f, x)) in features.iter().zip(iv).enumerate() {
-                    if i > 0 {
-                        out.extend_from_slice(b", ");
-                    }
-                    out.extend_from_slice(b"{\"feature\": \"");
-                    feature(out, f);
-                    out.push(b'"');
-                    if let Some((a, b)) = x {
-                        out.extend_from_slice(b", \"patch\": ");
-                        uint(out, patches[i] as usize);
-                        out.extend_from_slice(b", \"t_min\": ");
-                        num(out, *a);
-                        out.extend_from_slice(b", \"t_max\": ");
-                        num(out, *b);
-                    }
-                    out.push(b'}');
-                }
+                json_intervals(out, features, iv, Some(patches));
                 out.extend_from_slice(b"]}\n");
             }
             RecordFormat::Csv => {
@@ -316,21 +324,7 @@ impl RecordFormat {
                     out.extend_from_slice(b"], \"margin\": ");
                     num(out, r.margin);
                     out.extend_from_slice(b", \"region\": [");
-                    for (i, (f, iv)) in g.features.iter().zip(&r.intervals).enumerate() {
-                        if i > 0 {
-                            out.extend_from_slice(b", ");
-                        }
-                        out.extend_from_slice(b"{\"feature\": \"");
-                        feature(out, f);
-                        out.push(b'"');
-                        if let Some((a, b)) = iv {
-                            out.extend_from_slice(b", \"t_min\": ");
-                            num(out, *a);
-                            out.extend_from_slice(b", \"t_max\": ");
-                            num(out, *b);
-                        }
-                        out.push(b'}');
-                    }
+                    json_intervals(out, &g.features, &r.intervals, None);
                 }
                 match &g.meet {
                     None => out.extend_from_slice(tail),
