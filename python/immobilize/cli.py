@@ -374,28 +374,14 @@ def regions(part: str, epsilon: float, fmt: str, output: str | None, count_only:
 def _plot_best(polygon: Polygon, picture: str, top: int, max_fingers: int) -> None:
     """Draw the part with its ``top`` most robust grasps and their intervals."""
     from immobilize.plot import PICTURE_SUFFIXES, write_picture
-    from immobilize.records import GraspRecord
+    from immobilize.records import records_from_array
 
     suffix = Path(picture).suffix.lower()
     if suffix not in PICTURE_SUFFIXES:
         raise _OutputError(f"{picture}: cannot write {suffix or 'suffix-less'} pictures; "
                            "use .svg or .png")
     rows = polygon.enumerate("form", max_fingers=max_fingers, rank="margin", top=top)
-    records = []
-    for row in rows:
-        names = Polygon.feature_names(row)
-        witness, region = [], []
-        for j, name in zip(range(len(names)), names):  # (`enumerate` is the command here)
-            if name.startswith("v"):
-                witness.append({"feature": name})
-                region.append({"feature": name})
-            else:
-                witness.append({"feature": name, "t": float(row["t"][j])})
-                region.append({"feature": name, "t_min": float(row["t_min"][j]),
-                               "t_max": float(row["t_max"][j])})
-        records.append(GraspRecord.from_dict({
-            "kind": "form", "features": names, "witness": witness,
-            "margin": float(row["margin"]), "region": region}))
+    records = records_from_array(rows, "form", part=polygon)
     try:
         write_picture(picture, polygon, [], grasps=records, title="most robust grasps")
     except OSError as exc:
