@@ -191,21 +191,6 @@ struct Model {
     circuits: Vec<Vec<(usize, f64)>>,
 }
 
-/// Nearest double of a ring value (constructions only).
-pub(crate) trait ToF64 {
-    fn to_f64(&self) -> f64;
-}
-impl ToF64 for Approx {
-    fn to_f64(&self) -> f64 {
-        self.v
-    }
-}
-impl ToF64 for Dyadic {
-    fn to_f64(&self) -> f64 {
-        Dyadic::to_f64(self)
-    }
-}
-
 fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, f64)>>) -> Model {
     let b = part.bbox();
     let centre = [0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])];
@@ -828,10 +813,9 @@ impl<'a> Flags<'a> {
 
     /// The circuits' weights in doubles (constructions).
     fn weights(&self) -> Vec<Vec<(usize, f64)>> {
-        let conv = |c: &Circuit<_>| -> Vec<(usize, f64)> { c.members.iter().map(|(j, w)| (*j, ToF64::to_f64(w))).collect() };
         match &self.approx {
             Some(c) => c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, w.v)).collect()).collect(),
-            None => self.exact_circuits().iter().map(conv).collect(),
+            None => self.exact_circuits().iter().map(|c| c.members.iter().map(|(j, w)| (*j, w.to_f64())).collect()).collect(),
         }
     }
 
