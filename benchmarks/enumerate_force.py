@@ -31,13 +31,10 @@ from pathlib import Path
 from immobilize import Polygon
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from enumerate_form import timing_row, timing_text, write_only  # noqa: E402
+from enumerate_form import measure_writing, timing_row, timing_text  # noqa: E402
 from parts import comb, star  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-FORCE_LINE = ('{"kind": "force", "mu": 0.25, "features": ["e0", "e5", "v12"], "fingers": 3, "redundant": false, '
-              '"witness": [{"feature": "e0", "t": 0.4166666666666667}, {"feature": "e5", "t": 0.4166666666666667}, '
-              '{"feature": "v12"}]}\n')
 
 
 def candidates(part: Polygon) -> int:
@@ -74,10 +71,8 @@ def main() -> None:
                 t_count = time.perf_counter() - t0
                 written = t_write = t_plain = None
                 if part.n <= write_up_to[family]:
-                    t0 = time.perf_counter()
-                    written = part.write_grasps(tmp / "g.jsonl", kind="force", mu=mu)
-                    t_write = time.perf_counter() - t0
-                    t_plain = write_only(written, tmp / "plain.jsonl", FORCE_LINE)
+                    written, t_write, t_plain, _ = measure_writing(
+                        lambda path: part.write_grasps(path, kind="force", mu=mu), tmp)
                 t_loop, estimated = None, False
                 key = (family, mu)
                 if part.n <= loop_up_to[family]:

@@ -51,20 +51,36 @@ def candidates(part: Polygon) -> int:
     return total
 
 
-FORM_LINE = ('{"kind": "form", "features": ["e0", "e5", "e9", "e12"], "fingers": 4, "redundant": false, '
-             '"witness": [{"feature": "e0", "t": 0.4166666666666667}, {"feature": "e5", "t": 0.4166666666666667}, '
-             '{"feature": "e9", "t": 0.4166666666666667}, {"feature": "e12", "t": 0.4166666666666667}]}\n')
-
-
-def write_only(records: int, path: Path, line: str = FORM_LINE) -> float:
-    """Seconds to only write `records` copies of a typical record line from Python."""
+def write_only(src: Path, dst: Path) -> float:
+    """Seconds to only write the bytes of `src` (records the engine wrote) to a new file
+    `dst`, in blocks of 1 MiB from Python: the cost of writing the records and nothing
+    else."""
+    data = src.read_bytes()
+    dst.unlink(missing_ok=True)
     t0 = time.perf_counter()
-    with open(path, "w") as f:
-        chunk = line * 1000
-        for _ in range(records // 1000):
-            f.write(chunk)
-        f.write(line * (records % 1000))
-    return time.perf_counter() - t0
+    with open(dst, "wb") as f:
+        for i in range(0, len(data), 1 << 20):
+            f.write(data[i:i + (1 << 20)])
+    t = time.perf_counter() - t0
+    dst.unlink()
+    return t
+
+
+def measure_writing(write, tmp: Path, repeats: int = 3) -> tuple[int, float, float, int]:
+    """`(records, engine seconds, write-only seconds, bytes)`: medians of `repeats` runs
+    of `write(path)` (the engine enumerating, building witnesses and writing the records
+    to a new file) and of writing the same bytes without computing them."""
+    path = tmp / "g.jsonl"
+    engine, plain = [], []
+    for _ in range(repeats):
+        path.unlink(missing_ok=True)
+        t0 = time.perf_counter()
+        written = write(path)
+        engine.append(time.perf_counter() - t0)
+        plain.append(write_only(path, tmp / "plain.jsonl"))
+    size = path.stat().st_size
+    path.unlink()
+    return written, float(np.median(engine)), float(np.median(plain)), size
 
 
 def timing_row(head: dict, cand: int, counts: dict, t_count: float, written, t_write, t_plain,
@@ -120,10 +136,7 @@ def main() -> None:
             t_count = time.perf_counter() - t0
             written = t_write = t_plain = None
             if part.n <= write_up_to[family]:
-                t0 = time.perf_counter()
-                written = part.write_grasps(tmp / "g.jsonl")
-                t_write = time.perf_counter() - t0
-                t_plain = write_only(written, tmp / "plain.jsonl")
+                written, t_write, t_plain, _ = measure_writing(part.write_grasps, tmp)
             t_loop = None
             estimated = False
             if loop_parts[family](part.n):

@@ -43,15 +43,10 @@ import numpy as np
 from immobilize import Polygon
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from enumerate_form import write_only  # noqa: E402
+from enumerate_form import measure_writing  # noqa: E402
 from parts import comb, convex, star  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-LINE = ('{"kind": "second-order", "features": ["e1", "e4", "e7"], "fingers": 3, "redundant": false, '
-        '"witness": [{"feature": "e1", "t": 0.4166666666666667, "t_exact": "1234567/2963017"}, '
-        '{"feature": "e4", "t": 0.25, "t_exact": "7654321/30617284"}, {"feature": "e7", "t": 0.5}], '
-        '"via": "concurrent-normals", "meet": [0.123456789, -0.5], "meet_region": {"area": 0.031, '
-        '"radius": 0.044}, "clearance": 0.052}\n')
 
 
 def saw(teeth: int) -> Polygon:
@@ -102,12 +97,8 @@ def measure(part: Polygon, write_up_to: int, loop: bool) -> dict:
            "count_ns_per_bound_unit": round(1e9 * t_count / bound(part.n, k), 4)}
     if k <= write_up_to:
         with tempfile.TemporaryDirectory() as d:
-            path = Path(d) / "grasps.jsonl"
-            t0 = time.perf_counter()
-            written = part.write_grasps(path, kind="second-order")
-            t_write = time.perf_counter() - t0
-            size = os.path.getsize(path)
-            t_plain = write_only(written, Path(d) / "plain.jsonl", LINE)
+            written, t_write, t_plain, size = measure_writing(
+                lambda path: part.write_grasps(path, kind="second-order"), Path(d))
         row.update(enumerate_seconds=round(t_write, 4), records=written,
                    us_per_record=round(1e6 * t_write / max(written, 1), 3),
                    write_only_us_per_record=round(1e6 * t_plain / max(written, 1), 3),

@@ -157,3 +157,23 @@ def test_report_writes_html(tmp_path):
                                    "second-order grasps in the table)")
     page = out.read_text()
     assert page.startswith("<!DOCTYPE html>") and 'id="grasp-data"' in page
+
+
+def test_a_reader_that_stops_early_ends_the_run_quietly(tmp_path):
+    """`immobilize enumerate PART | head -1`: the closed pipe stops the engine's writing
+    thread, and the tool exits 0 without a traceback."""
+    w = 2 * 40 - 1
+    v = [[0, 0], [w, 0], [w, 3]]
+    for k in range(39):
+        x = w - 2 * k - 1
+        v += [[x, 3], [x, 1], [x - 1, 1], [x - 1, 3]]
+    part = tmp_path / "comb.json"
+    part.write_text(json.dumps({"vertices": v + [[0, 3]]}))
+    proc = subprocess.Popen([sys.executable, "-m", "immobilize.cli", "enumerate", str(part), "--kind", "form"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    first = proc.stdout.readline()
+    proc.stdout.close()
+    err = proc.stderr.read()
+    assert proc.wait(timeout=120) == 0, err
+    assert json.loads(first)["kind"] == "form"
+    assert b"Traceback" not in err

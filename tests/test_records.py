@@ -110,3 +110,36 @@ def test_unreadable_file(tmp_path):
     binary.write_bytes(b"\xff\xfe\x00")
     with pytest.raises(GraspFileError, match="not a UTF-8 text file"):
         read_grasp_records(binary)
+
+
+def comb_part(teeth: int) -> Polygon:
+    w = 2 * teeth - 1
+    v = [(0, 0), (w, 0), (w, 3)]
+    for k in range(teeth - 1):
+        x = w - 2 * k - 1
+        v += [(x, 3), (x, 1), (x - 1, 1), (x - 1, 3)]
+    return Polygon(v + [(0, 3)])
+
+
+def test_streamed_file_equals_the_array_rows_in_order(tmp_path):
+    """Records pass through the writing thread in blocks of 1 MiB: every record arrives,
+    whole and in order (a part with several MiB of records)."""
+    part = comb_part(24)
+    path = tmp_path / "g.jsonl"
+    written = part.write_grasps(path)
+    assert path.stat().st_size > 3 * (1 << 20)
+    records = read_grasp_records(path)
+    rows = records_from_array(part.enumerate("form"), "form")
+    assert written == len(records) == len(rows)
+    assert [(r.features, r.witness) for r in rows] == [(r.features, r.witness) for r in records]
+
+
+@pytest.mark.skipif(not __import__("os").path.exists("/dev/full"), reason="needs /dev/full")
+@pytest.mark.parametrize("kind", ["form", "regions"])
+def test_a_full_disk_is_an_error_not_a_short_file(kind):
+    part = comb_part(12)
+    with pytest.raises(OSError, match="No space left"):
+        if kind == "form":
+            part.write_grasps("/dev/full")
+        else:
+            part.write_regions("/dev/full", epsilon=0.25)

@@ -20,7 +20,7 @@ use immobilize::enumerate::{
     enumerate_force_polygon_batched, enumerate_form_polygon_batched, enumerate_second_order_polygon_batched,
     ForceOptions, FormGrasp, FormOptions, RankOptions, SecondOrderOptions,
 };
-use immobilize::io::{PatchShape, RecordFormat, RecordKind, RecordWriter};
+use immobilize::io::{BackgroundWriter, PatchShape, RecordFormat, RecordKind, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
 use immobilize::part::{Feature, Finger, FingerError, Orientation, Polygon as EnginePolygon};
 use immobilize::wrench::WrenchSet;
@@ -467,24 +467,15 @@ impl Polygon {
         let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true, ranked)?;
         let fmt = RecordFormat::parse(format)
             .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))?;
-        let sink: Box<dyn std::io::Write + Send> = match &path {
-            Some(p) => Box::new(
-                std::fs::File::options()
-                    .write(true)
-                    .create(true)
-                    .append(append)
-                    .truncate(!append)
-                    .open(p)
-                    .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display())))?,
-            ),
-            None => Box::new(std::io::stdout()),
-        };
+        let mut sink = open_sink(path.as_deref(), append)?;
         let result = py.detach(|| -> std::io::Result<u64> {
-            let mut w = RecordWriter::of_kind(sink, fmt, &job.kind())?;
+            let mut w = RecordWriter::of_kind(&mut sink, fmt, &job.kind())?;
             in_fork_safe_pool(|| {
                 job.run(&self.inner, |gs| w.form_batch(gs), |done, total| report(&progress, done, total))
             })?;
-            w.finish()
+            let n = w.finish()?;
+            sink.finish()?;
+            Ok(n)
         });
         written(result)
     }
@@ -646,17 +637,11 @@ impl Polygon {
         check_max_fingers(max_fingers)?;
         let fmt = RecordFormat::parse(format)
             .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))?;
-        let sink: Box<dyn std::io::Write + Send> = match &path {
-            Some(p) => Box::new(
-                std::fs::File::create(p)
-                    .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display())))?,
-            ),
-            None => Box::new(std::io::stdout()),
-        };
+        let mut sink = open_sink(path.as_deref(), false)?;
         let shape = PatchShape::new(fmt, epsilon);
         let opts = immobilize::enumerate::PatchOptions { epsilon, max_fingers };
         let result = py.detach(|| -> std::io::Result<u64> {
-            let mut out = std::io::BufWriter::with_capacity(1 << 16, sink);
+            let out = &mut sink;
             out.write_all(shape.header())?;
             let mut buf = Vec::with_capacity(1 << 16);
             let n = in_fork_safe_pool(|| {
@@ -675,7 +660,7 @@ impl Polygon {
                     |done, total| report(&progress, done, total),
                 )
             })?;
-            out.flush()?;
+            sink.finish()?;
             Ok(n)
         });
         written(result)
@@ -855,6 +840,23 @@ fn report(progress: &Option<Py<PyAny>>, done: u64, total: u64) -> bool {
             Some(cb) => cb.call1(py, (done, total)).is_ok(),
             None => true,
         }
+    })
+}
+
+/// The file at `path` (created, truncated unless `append`), or standard output, written
+/// on a thread of its own.
+fn open_sink(path: Option<&std::path::Path>, append: bool) -> PyResult<BackgroundWriter> {
+    Ok(match path {
+        Some(p) => BackgroundWriter::new(
+            std::fs::File::options()
+                .write(true)
+                .create(true)
+                .append(append)
+                .truncate(!append)
+                .open(p)
+                .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display())))?,
+        ),
+        None => BackgroundWriter::new(std::io::stdout()),
     })
 }
 

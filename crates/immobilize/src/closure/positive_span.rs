@@ -55,7 +55,7 @@ impl Separator {
 /// `sum_l (-1)^l D_l w_l = 0` with `D_l` the determinant of the other three, so they do
 /// exactly when the four coefficients are nonzero and of one sign (the origin strictly
 /// inside their tetrahedron, thesis Theorem 2.1). Four predicates.
-pub fn spans_four(ws: &WrenchSet, q: [usize; 4]) -> bool {
+pub fn spans_four<P: SpanPredicates + ?Sized>(ws: &P, q: [usize; 4]) -> bool {
     let mut expected: Option<Sign> = None;
     for l in 0..4 {
         let mut rest = [0usize; 3];

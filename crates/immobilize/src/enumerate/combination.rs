@@ -38,8 +38,8 @@ use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
 
-use crate::closure::positive_span::spans;
-use crate::kernel::{det2, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};
+use crate::closure::positive_span::{separating_pair, spans, spans_four, SpanPredicates};
+use crate::kernel::{cross_nonzero_static, det2, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};
 use crate::part::{Feature, Finger, FingerError, Polygon};
 use crate::wrench::WrenchSet;
 
@@ -524,12 +524,24 @@ impl NormalTable<'_> {
     /// intervals, confirmed by the exact test; else the exact rational construction,
     /// rounded and nudged to doubles; else the exact rational placement itself.
     pub fn witness(&self, features: &[Feature]) -> Vec<Finger> {
-        let confirm = |f: &[Finger]| spans(&self.frictionless_set(f));
+        let confirm = |f: &[Finger]| self.spans_quick(f);
         if let Some(f) = self.float_witness(features, &confirm) {
             return f;
         }
         let exact = form_closure_witness(self.part, features).expect("admitted combination has a witness");
         round_to_doubles(&exact, &confirm).unwrap_or(exact)
+    }
+
+    /// Exactly: do the frictionless wrenches of `fingers` positively span? Decided on
+    /// the table's filtered values alone when the static filter is sure of every sign it
+    /// reads; the exact wrench set is built only for the signs it is not sure of.
+    fn spans_quick(&self, fingers: &[Finger]) -> bool {
+        let q = QuickSet::new(self, fingers);
+        match q.len {
+            0..=3 => false,
+            4 => spans_four(&q, [0, 1, 2, 3]),
+            _ => separating_pair(&q).is_ok(),
+        }
     }
 
     /// [`WrenchSet::new`] without friction, its filtered values taken from the table
@@ -774,6 +786,81 @@ impl NormalTable<'_> {
             }
         }
         None
+    }
+}
+
+/// The frictionless generators of a placement as filtered values only, in the order of
+/// [`NormalTable::frictionless_set`] (an edge finger one generator, a vertex finger two:
+/// its incoming edge's normal, then its outgoing edge's). Signs the static filter cannot
+/// certify go to that exact set, built on first need.
+struct QuickSet<'a, 't, 'p> {
+    table: &'t NormalTable<'p>,
+    fingers: &'a [Finger],
+    approx: [[Approx; 3]; 16],
+    finger: [u8; 16],
+    len: usize,
+    exact: std::cell::OnceCell<WrenchSet>,
+}
+
+impl<'a, 't, 'p> QuickSet<'a, 't, 'p> {
+    fn new(table: &'t NormalTable<'p>, fingers: &'a [Finger]) -> Self {
+        let part = table.part;
+        let sigma = part.sigma();
+        let zero = Approx::exact(0.0);
+        let mut q = QuickSet {
+            table,
+            fingers,
+            approx: [[zero; 3]; 16],
+            finger: [0; 16],
+            len: 0,
+            exact: std::cell::OnceCell::new(),
+        };
+        assert!(fingers.len() <= 8, "at most 8 fingers");
+        for (k, f) in fingers.iter().enumerate() {
+            match f {
+                Finger::Edge { edge, t } => {
+                    let x = &table.edges[*edge];
+                    let (ta, tb) = if sigma > 0.0 { (x.lo, x.hi) } else { (x.hi, x.lo) };
+                    let tau = ta.add(t.approx().mul(tb.add(ta.neg())));
+                    q.approx[q.len] = [x.n[0], x.n[1], tau];
+                    q.finger[q.len] = k as u8;
+                    q.len += 1;
+                }
+                Finger::Vertex { vertex } => {
+                    for x in &table.vertices[*vertex] {
+                        q.approx[q.len] = [x.n[0], x.n[1], x.lo];
+                        q.finger[q.len] = k as u8;
+                        q.len += 1;
+                    }
+                }
+            }
+        }
+        q
+    }
+
+    fn exact(&self) -> &WrenchSet {
+        self.exact.get_or_init(|| self.table.frictionless_set(self.fingers))
+    }
+}
+
+impl SpanPredicates for QuickSet<'_, '_, '_> {
+    fn len(&self) -> usize {
+        self.len
+    }
+    fn orient(&self, i: usize, j: usize, k: usize) -> Sign {
+        if self.finger[i] == self.finger[j] && self.finger[j] == self.finger[k] {
+            return Sign::Zero; // as in WrenchSet::orient: forces through one point
+        }
+        match det3_static(&self.approx[i], &self.approx[j], &self.approx[k]) {
+            Some(s) => s,
+            None => self.exact().orient(i, j, k),
+        }
+    }
+    fn parallel(&self, i: usize, j: usize) -> bool {
+        if cross_nonzero_static(&self.approx[i], &self.approx[j]) {
+            return false;
+        }
+        self.exact().parallel(i, j)
     }
 }
 

@@ -112,13 +112,62 @@ pub struct RecordWriter<W: Write> {
     written: u64,
 }
 
-/// Shortest text that reads back as the same double (Rust's `{}` for f64 round-trips),
-/// with a `.0` where it would read as an integer.
+/// Shortest text that reads back as the same double: the text of Rust's `{}` for f64
+/// (positional, never an exponent), with a `.0` where it would read as an integer. The
+/// digits come from `ryu` (several times faster than `core::fmt` on the record path).
 fn num(out: &mut Vec<u8>, x: f64) {
-    let start = out.len();
-    let _ = write!(out, "{x}");
-    if !out[start..].iter().any(|&c| c == b'.' || c == b'e' || c == b'i' || c == b'N') {
+    if !x.is_finite() {
+        let _ = write!(out, "{x}");
+        return;
+    }
+    let mut buf = ryu::Buffer::new();
+    let s = buf.format_finite(x).as_bytes();
+    let Some(e) = s.iter().position(|&c| c == b'e') else {
+        out.extend_from_slice(s); // positional already, `.0` included
+        return;
+    };
+    // `[-]d[.ddd]e[-]k`: lay the digits out around the decimal point.
+    let (mantissa, exp) = (&s[..e], &s[e + 1..]);
+    let (neg, mantissa) = match mantissa.first() {
+        Some(b'-') => (true, &mantissa[1..]),
+        _ => (false, mantissa),
+    };
+    let mut k: i32 = 0;
+    let (eneg, exp) = match exp.first() {
+        Some(b'-') => (true, &exp[1..]),
+        _ => (false, exp),
+    };
+    for &c in exp {
+        k = 10 * k + (c - b'0') as i32;
+    }
+    if eneg {
+        k = -k;
+    }
+    let mut digits = [0u8; 24];
+    let mut nd = 0;
+    for &c in mantissa {
+        if c != b'.' {
+            digits[nd] = c;
+            nd += 1;
+        }
+    }
+    let digits = &digits[..nd];
+    if neg {
+        out.push(b'-');
+    }
+    let point = 1 + k; // digits before the decimal point
+    if point <= 0 {
+        out.extend_from_slice(b"0.");
+        out.resize(out.len() + (-point) as usize, b'0');
+        out.extend_from_slice(digits);
+    } else if point as usize >= nd {
+        out.extend_from_slice(digits);
+        out.resize(out.len() + point as usize - nd, b'0');
         out.extend_from_slice(b".0");
+    } else {
+        out.extend_from_slice(&digits[..point as usize]);
+        out.push(b'.');
+        out.extend_from_slice(&digits[point as usize..]);
     }
 }
 
@@ -461,5 +510,56 @@ impl<W: Write> RecordWriter<W> {
     pub fn finish(mut self) -> io::Result<u64> {
         self.out.flush()?;
         Ok(self.written)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::num;
+
+    /// Rust's `{}` for f64, with `.0` appended where it reads as an integer.
+    fn display(x: f64) -> String {
+        let mut s = format!("{x}");
+        if !s.contains(['.', 'e', 'i', 'N']) {
+            s.push_str(".0");
+        }
+        s
+    }
+
+    #[test]
+    fn num_writes_the_text_of_display() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut xs = vec![0.0, -0.0, 1.0, -1.0, 0.5, 0.1, 1e-7, 1e-5, 1e-4, 1e15, 1e16, 1e17, 1e21, 1e22, 123456.0,
+            f64::MAX, f64::MIN_POSITIVE, 5e-324, -5e-324, 0.4166666666666667, f64::NAN, f64::INFINITY,
+            f64::NEG_INFINITY, 2.0f64.powi(53), 2.0f64.powi(53) + 2.0, 1.0 / 3.0];
+        for _ in 0..200_000 {
+            let bits = next();
+            xs.push(f64::from_bits(bits));
+            // Values of every decimal magnitude, and short decimals.
+            let m = (next() % 2_000_001) as f64 / 1000.0;
+            xs.push(m * 10f64.powi((next() % 60) as i32 - 30));
+        }
+        let mut ties = 0;
+        for x in &xs {
+            let x = *x;
+            let mut out = Vec::new();
+            num(&mut out, x);
+            let (got, want) = (String::from_utf8(out).unwrap(), display(x));
+            if got != want {
+                // Only where two shortest texts are equally near (ryu and core::fmt break the
+                // tie differently): same length, positional, and the same double.
+                assert_eq!(got.len(), want.len(), "{x:e}: {got} vs {want}");
+                assert!(!got.contains('e'), "{got}");
+                assert_eq!(got.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{x:e}: {got}");
+                ties += 1;
+            }
+        }
+        assert!(ties < xs.len() / 1000, "{ties} differences");
     }
 }

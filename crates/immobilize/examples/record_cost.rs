@@ -1,0 +1,95 @@
+//! Where the time of writing form-closure records goes: enumeration alone, with
+//! witnesses, with rendering, with writing to /dev/null.
+//!
+//! `cargo run --release -p immobilize --example record_cost -- comb 100`
+use immobilize::enumerate::{enumerate_form_polygon_batched, FormOptions};
+use immobilize::io::{BackgroundWriter, RecordFormat, RecordKind, RecordShape, RecordWriter};
+use immobilize::part::Polygon;
+use std::time::Instant;
+
+fn comb(teeth: usize) -> Polygon {
+    let w = (2 * teeth - 1) as f64;
+    let mut v = vec![[0.0, 0.0], [w, 0.0], [w, 3.0]];
+    for k in 0..teeth - 1 {
+        let x = w - 2.0 * k as f64 - 1.0;
+        v.extend([[x, 3.0], [x, 1.0], [x - 1.0, 1.0], [x - 1.0, 3.0]]);
+    }
+    v.push([0.0, 3.0]);
+    Polygon::new(v).unwrap()
+}
+
+fn star(n: usize) -> Polygon {
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    let mut r = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut a: Vec<f64> = (0..n).map(|_| r() * std::f64::consts::TAU).collect();
+    a.sort_by(f64::total_cmp);
+    Polygon::new(a.iter().map(|&t| { let q = 1.0 + 2.0 * r(); [q * t.cos(), q * t.sin()] }).collect()).unwrap()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args[2].parse().unwrap();
+    let part = if args[1] == "comb" { comb(n) } else { star(n) };
+    let time = |label: &str, witnesses: bool, sink: u8| {
+        let t0 = Instant::now();
+        let mut count = 0u64;
+        let shape = RecordShape::new(RecordFormat::Jsonl, &RecordKind::Form);
+        let mut buf = Vec::new();
+        let mut bg = BackgroundWriter::new(std::fs::File::create("/dev/null").unwrap());
+        {
+            let mut w = RecordWriter::of_kind(&mut bg, RecordFormat::Jsonl, &RecordKind::Form).unwrap();
+            let opts = FormOptions { witnesses, ..FormOptions::default() };
+            enumerate_form_polygon_batched(&part, opts, |gs| {
+                count += gs.len() as u64;
+                match sink {
+                    1 => {
+                        for g in gs {
+                            buf.clear();
+                            shape.render(g, &mut buf);
+                        }
+                        Ok(())
+                    }
+                    2 => w.form_batch(gs),
+                    _ => Ok(()),
+                }
+            }, |_, _| true).unwrap();
+            w.finish().unwrap();
+        }
+        bg.finish().unwrap();
+        let s = t0.elapsed().as_secs_f64();
+        println!("{label:32} {count:>10} {:>8.3} us/record", 1e6 * s / count as f64);
+    };
+    time("enumerate", false, 0);
+    time("enumerate + witnesses", true, 0);
+    time("+ render (one thread)", true, 1);
+    time("+ render, write /dev/null", true, 2);
+    // One thread: the witness alone, per combination.
+    let mut sample = Vec::new();
+    enumerate_form_polygon_batched(&part, FormOptions { witnesses: false, ..FormOptions::default() }, |gs| {
+        sample.extend(gs.iter().step_by(10).map(|g| g.features.clone()));
+        Ok(())
+    }, |_, _| true).unwrap();
+    let table = immobilize::enumerate::NormalTable::new(&part);
+    let t0 = Instant::now();
+    let mut k = 0;
+    for f in &sample {
+        k += table.witness(f).len();
+    }
+    println!("witness alone (one thread) {:.3} us ({k})", 1e6 * t0.elapsed().as_secs_f64() / sample.len() as f64);
+    let gs: Vec<immobilize::enumerate::FormGrasp> = sample.iter().map(|f| immobilize::enumerate::FormGrasp {
+        features: f.clone(), redundant: false, witness: table.witness(f), meet: None, region: None }).collect();
+    let shape = RecordShape::new(RecordFormat::Jsonl, &RecordKind::Form);
+    let mut buf = Vec::with_capacity(1 << 20);
+    let t1 = Instant::now();
+    let mut bytes = 0;
+    for g in &gs {
+        shape.render(g, &mut buf);
+        if buf.len() > 1 << 19 { bytes += buf.len(); buf.clear(); }
+    }
+    println!("render alone (one thread) {:.3} us ({bytes})", 1e6 * t1.elapsed().as_secs_f64() / gs.len() as f64);
+}
