@@ -193,3 +193,80 @@ def test_count_reports_progress_and_stops_when_asked():
         raise RuntimeError("stop")
     with pytest.raises(KeyboardInterrupt):
         part.count("form", progress=stop)
+
+
+@pytest.mark.parametrize("name,P", _population(), ids=lambda x: x if isinstance(x, str) else "")
+def test_feature_counts_and_samples_agree_with_the_reference(name, P):
+    """Per-feature counts equal the tallies of the reference's minimal combinations, and
+    samples are distinct reference combinations in the enumeration's order."""
+    ref = [ms for ms, red, _ in FormReference(P).enumerate(4, True, False) if not red]
+    part = Polygon(P)
+    expect: dict[str, dict[str, int]] = {}
+    for ms in ref:
+        t = combination_type(ms)
+        for f in set(ms):
+            expect.setdefault(f, {}).setdefault(t, 0)
+            expect[f][t] += 1
+    table = part.feature_counts()
+    types = [t for t in table.dtype.names if t not in ("feature", "total")]
+    got = {str(r["feature"]): {t: int(r[t]) for t in types if r[t]} for r in table if r["total"]}
+    assert got == expect, name
+    assert all(int(r["total"]) == sum(int(r[t]) for t in types) for r in table)
+    order = [tuple(Polygon.feature_names(r)) for r in part.enumerate("form")]
+    assert sorted(order) == sorted(tuple(ms) for ms in ref)
+    rank = {ms: i for i, ms in enumerate(order)}
+    for k, seed in [(1, 0), (3, 1), (len(order) // 2, 2)]:
+        rows = part.enumerate("form", sample=k, seed=seed)
+        picked = [rank[tuple(Polygon.feature_names(r))] for r in rows]
+        assert len(picked) == min(k, len(order))
+        assert picked == sorted(set(picked)), "distinct, in order"
+        for r in rows[:3]:
+            if r["t_rounded"]:
+                continue  # rounded for doubles: the exact witness is part.witness's
+            assert part.check([f if f[0] == "v" else f"{f}:{float(t)!r}" for f, t in
+                               zip(Polygon.feature_names(r), r["t"])]).form_closure
+    whole = part.enumerate("form", sample=len(order) + 1)
+    assert [tuple(Polygon.feature_names(r)) for r in whole] == order
+
+
+def test_samples_of_a_large_comb_read_the_products():
+    """A 400-edge comb (2 million combinations, most of them four-edge products): a sample
+    of 1000 is uniform over ranks (its ranks' spread) and deterministic per seed."""
+    w = 2 * 100 - 1
+    v = [(0, 0), (w, 0), (w, 3)]
+    for k in range(99):
+        x = w - 2 * k - 1
+        v += [(x, 3), (x, 1), (x - 1, 1), (x - 1, 3)]
+    part = Polygon(v + [(0, 3)])
+    total = sum(part.count()["form"].values())
+    a = part.enumerate(sample=1000, seed=11)
+    assert len(a) == 1000
+    assert a.tobytes() == part.enumerate(sample=1000, seed=11).tobytes()
+    assert a.tobytes() != part.enumerate(sample=1000, seed=12).tobytes()
+    types = [combination_type(Polygon.feature_names(r)) for r in a]
+    share = types.count("4e") / 1000
+    expect = part.count()["form"]["4e"] / total
+    assert abs(share - expect) < 5 * (expect * (1 - expect) / 1000) ** 0.5 + 1e-9
+    for r in a[::97]:
+        assert not r["t_rounded"]
+        assert part.check([f if f[0] == "v" else f"{f}:{float(t)!r}" for f, t in
+                           zip(Polygon.feature_names(r), r["t"])]).form_closure
+
+
+def test_cli_per_feature_counts_and_samples(tmp_path):
+    part = ROOT / "examples" / "bracket.json"
+    out = json.loads(_run("enumerate", str(part), "--count", "--per-feature").stdout)
+    p = Polygon.from_file(part) if hasattr(Polygon, "from_file") else None
+    table = subprocess.run(CLI + ["enumerate", str(part), "--count", "--per-feature", "--format", "csv"],
+                           capture_output=True, text=True, check=True).stdout
+    rows = list(csv.DictReader(io.StringIO(table)))
+    assert {r["feature"]: int(r["total"]) for r in rows} == {f: c["total"] for f, c in out["per_feature"].items()}
+    assert sum(c["total"] for c in out["per_feature"].values()) > 0
+    del p
+    lines = _run("enumerate", str(part), "--sample", "5", "--seed", "3").stdout.splitlines()
+    assert len(lines) == 5 and all(json.loads(x)["kind"] == "form" for x in lines)
+    assert lines == _run("enumerate", str(part), "--sample", "5", "--seed", "3").stdout.splitlines()
+    for args in (["--per-feature"], ["--sample", "3", "--count"], ["--sample", "3", "--kind", "second-order"],
+                 ["--sample", "3", "--rank", "margin"]):
+        proc = subprocess.run(CLI + ["enumerate", str(part), *args], capture_output=True, text=True)
+        assert proc.returncode == 2 and "Traceback" not in proc.stderr, args

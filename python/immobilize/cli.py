@@ -255,12 +255,25 @@ def report(part: str, mu: str | None, output: str, max_rows: int | None,
 @click.option("--min-margin", type=float, default=None, metavar="M",
               help="With --rank margin: only combinations whose margin is at least M "
                    "(length units).")
+@click.option("--per-feature", is_flag=True,
+              help="With --count (form closure): also how many combinations use each edge "
+                   "and concave vertex, per combination type (a table with --format csv).")
+@click.option("--sample", type=click.IntRange(min=0), default=None, metavar="K",
+              help="Form closure: only K records, drawn uniformly at random among all "
+                   "combinations (all of them when there are fewer), in the usual order.")
+@click.option("--seed", type=click.IntRange(min=0, max=2**64 - 1), default=0, show_default=True,
+              help="Seed of --sample (the same seed gives the same records).")
 def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None,
               include_redundant: bool, count_only: bool, max_fingers: int | None,
-              rank: str | None, top: int | None, min_margin: float | None) -> None:
+              rank: str | None, top: int | None, min_margin: float | None,
+              per_feature: bool, sample: int | None, seed: int) -> None:
     """Every minimal combination of fingers that immobilizes the part, with a witness."""
     if kind not in ("form", "force", "second-order", "all"):
         raise click.UsageError(f"--kind {kind!r}: expected form, force, second-order or all")
+    if per_feature and (not count_only or kind != "form" or rank is not None):
+        raise click.UsageError("--per-feature goes with --count and --kind form (no --rank)")
+    if sample is not None and (kind != "form" or rank is not None or count_only):
+        raise click.UsageError("--sample is for --kind form records (no --rank, no --count)")
     if (top is not None or min_margin is not None) and rank is None:
         raise click.UsageError("--top and --min-margin need --rank margin")
     if rank is not None:
@@ -292,6 +305,15 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
                    (min(max_fingers, 3) if kind == "all" and k != "form" else max_fingers))
                for k, _ in jobs}
     progress = _progress_bar() if sys.stderr.isatty() else None
+    if per_feature:
+        try:
+            table = polygon.feature_counts(include_redundant=include_redundant,
+                                           max_fingers=fingers["form"], progress=progress)
+        finally:
+            if progress is not None:
+                click.echo("", err=True)
+        _write_feature_counts(table, fmt, output)
+        return
     if count_only:
         counts = {}
         try:
@@ -320,9 +342,30 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
                                             include_redundant=include_redundant,
                                             max_fingers=fingers[k], progress=progress,
                                             append=len(jobs) > 1, rank=rank, top=top,
-                                            min_margin=min_margin)
+                                            min_margin=min_margin, sample=sample, seed=seed)
     if output is not None:
         click.echo(f"wrote {written} records to {output}", err=True)
+
+
+def _write_feature_counts(table, fmt: str, output: str | None) -> None:
+    """`enumerate --count --per-feature`: JSON (counts per type, and per feature) or a
+    CSV table (one row per feature)."""
+    types = [t for t in table.dtype.names if t not in ("feature", "total")]
+    if fmt == "csv":
+        lines = [",".join(["feature", "total", *types])]
+        lines += [",".join([str(r["feature"]), str(int(r["total"]))] + [str(int(r[t])) for t in types])
+                  for r in table]
+        text = "\n".join(lines) + "\n"
+    else:
+        per = {str(r["feature"]): {"total": int(r["total"]), **{t: int(r[t]) for t in types}}
+               for r in table}
+        text = json.dumps({"kind": "form", "per_feature": per}) + "\n"
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        with open(output, "w") as f:
+            f.write(text)
+        click.echo(f"wrote per-feature counts of {len(table)} features to {output}", err=True)
 
 
 @cli.command()

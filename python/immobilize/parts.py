@@ -307,7 +307,8 @@ class Polygon:
     def enumerate(self, kind: str = "form", *, mu=None, include_redundant: bool = False,
                   max_fingers: int | None = None, algorithm: str = "auto",
                   rank: str | None = None, top: int | None = None,
-                  min_margin: float | None = None) -> np.ndarray:
+                  min_margin: float | None = None, sample: int | None = None,
+                  seed: int = 0) -> np.ndarray:
         """Every minimal combination of fingers that can immobilize the part.
 
         Parameters
@@ -358,6 +359,14 @@ class Polygon:
             that cannot enter are cut by bounds, not ranked.
         min_margin : float, optional
             Keep only rows whose margin is at least this (implies ``rank="margin"``).
+        sample : int, optional
+            Form closure: only ``sample`` rows, drawn uniformly at random among all
+            sets of that many combinations (every combination when there are fewer),
+            in the deterministic order, with witnesses. Ranks among the four-edge grasps
+            of a rectilinear part are read off the sorted-list products; the others are
+            found by the enumeration without witnesses.
+        seed : int
+            Seed of ``sample`` (the same seed gives the same rows).
 
         Returns
         -------
@@ -382,7 +391,8 @@ class Polygon:
         """
         k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
         r = _rank(kind, rank, top, min_margin, include_redundant)
-        raw = self._core.enumerate_form(include_redundant, k, True, _fast(algorithm), mu_core, so, *r)
+        smp = _sample(kind, sample, seed, r[0])
+        raw = self._core.enumerate_form(include_redundant, k, True, _fast(algorithm), mu_core, so, *r, *smp)
         return _rows(raw, so, r[0])
 
     def iter_enumerate(self, kind: str = "form", *, mu=None, batch_size: int = 65536,
@@ -452,7 +462,8 @@ class Polygon:
     def write_grasps(self, path=None, *, kind: str = "form", mu=None, format: str = "jsonl",
                      include_redundant: bool = False, max_fingers: int | None = None,
                      progress=None, append: bool = False, rank: str | None = None,
-                     top: int | None = None, min_margin: float | None = None) -> int:
+                     top: int | None = None, min_margin: float | None = None,
+                     sample: int | None = None, seed: int = 0) -> int:
         """Stream every combination as FORMATS.md records to a file (or standard output).
 
         The engine writes the records itself, as they are found, so memory stays flat.
@@ -469,6 +480,8 @@ class Polygon:
         rank, top, min_margin
             As in :meth:`enumerate`: ranked records carry ``"margin"`` and ``"region"``
             and come best first (they are ranked in memory before writing).
+        sample, seed
+            As in :meth:`enumerate`: ``sample`` records drawn uniformly at random.
 
         Returns
         -------
@@ -479,9 +492,45 @@ class Polygon:
         r = _rank(kind, rank, top, min_margin, include_redundant)
         if format not in ("jsonl", "csv"):
             raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
+        smp = _sample(kind, sample, seed, r[0])
         target = None if path is None else os.fspath(path)
         return self._core.write_form(target, format, include_redundant, k, progress, mu_core,
-                                     append, so, *r)
+                                     append, so, *r, *smp)
+
+    def feature_counts(self, kind: str = "form", *, include_redundant: bool = False,
+                       max_fingers: int | None = None, progress=None) -> np.ndarray:
+        """How many combinations use each feature, per combination type.
+
+        One row per feature that can carry a finger (every edge, then every concave
+        vertex) with fields ``feature`` (its name), ``total`` and one uint64 field per
+        combination type found (``"4e"``, ``"1v+2e"``, ...). A combination that puts two
+        fingers on one edge counts once for it. Four-edge grasps of a rectilinear part
+        are counted per edge from the class sizes of the sorted-list products (no grasp
+        visited); every other combination is tallied as the enumeration finds it,
+        without witnesses or records. ``pandas.DataFrame(part.feature_counts())``
+        makes a table of it.
+
+        Examples
+        --------
+        >>> part = Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]])
+        >>> c = part.feature_counts()
+        >>> [(str(r["feature"]), int(r["total"])) for r in c if r["total"]][:3]
+        [('e0', 5), ('e1', 2), ('e2', 2)]
+        """
+        if kind != "form":
+            raise InvalidGraspError(f"feature_counts is for kind 'form', not {kind!r}", kind="bad-kind")
+        k, _, _ = _job(kind, None, max_fingers, include_redundant)
+        raw = self._core.feature_counts_form(include_redundant, k, progress)
+        n = self.n
+        names = [f"e{i}" for i in range(n)] + [f"v{int(v)}" for v in self.concave_vertices]
+        index = list(range(n)) + [n + int(v) for v in self.concave_vertices]
+        types = sorted(raw, key=lambda t: (-sum(raw[t]), t))
+        out = np.zeros(len(names), dtype=[("feature", "U12"), ("total", "u8")] + [(t, "u8") for t in types])
+        out["feature"] = names
+        for t in types:
+            out[t] = np.asarray(raw[t], dtype=np.uint64)[index]
+            out["total"] += out[t]
+        return out
 
     # ------------------------------------------------------------------ regions
 
@@ -791,6 +840,18 @@ def _rank(kind: str, rank, top, min_margin, include_redundant: bool) -> tuple[bo
                                     kind="bad-min-margin")
         min_margin = m
     return True, None if top is None else int(top), min_margin
+
+
+def _sample(kind: str, sample, seed, ranked: bool) -> tuple[int | None, int]:
+    """Validated (sample, seed) for the core."""
+    if sample is None:
+        return None, 0
+    if kind != "form" or ranked:
+        raise InvalidGraspError("sample is for kind 'form' without ranking", kind="bad-sample")
+    for name, v in (("sample", sample), ("seed", seed)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0 or v >= 2**64:
+            raise InvalidGraspError(f"{name} = {v!r}: expected an integer >= 0", kind=f"bad-{name}")
+    return int(sample), int(seed)
 
 
 def _epsilon(epsilon) -> float:

@@ -324,7 +324,7 @@ impl Polygon {
     /// Every minimal (or, with `include_redundant`, every) form-closure combination of at
     /// most `max_fingers` fingers (force closure with friction `mu = (num, den)` when
     /// given), as flat arrays (see docs/binding-contract.md).
-    #[pyo3(signature = (include_redundant, max_fingers, batch_size, mu=None, second_order=false, rank=false, top=None, min_margin=None))]
+    #[pyo3(signature = (include_redundant, max_fingers, batch_size, mu=None, second_order=false, rank=false, top=None, min_margin=None, sample=None, seed=0))]
     #[allow(clippy::too_many_arguments)]
     fn iter_form(
         &self,
@@ -337,9 +337,11 @@ impl Polygon {
         rank: bool,
         top: Option<usize>,
         min_margin: Option<f64>,
+        sample: Option<u64>,
+        seed: u64,
     ) -> PyResult<FormBatches> {
         let ranked = rank_options(rank, top, min_margin)?;
-        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true, ranked)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true, ranked)?.sampled(sample, seed)?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Vec<FormGrasp>, String>>(2);
         let part = self.inner.clone();
         let batch_size = batch_size.max(1);
@@ -380,7 +382,7 @@ impl Polygon {
         Ok(FormBatches { rx: std::sync::Mutex::new(rx) })
     }
 
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true, mu=None, second_order=false, rank=false, top=None, min_margin=None))]
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, witnesses=true, fast_routines=true, mu=None, second_order=false, rank=false, top=None, min_margin=None, sample=None, seed=0))]
     #[allow(clippy::too_many_arguments)]
     fn enumerate_form<'py>(
         &self,
@@ -394,9 +396,11 @@ impl Polygon {
         rank: bool,
         top: Option<usize>,
         min_margin: Option<f64>,
+        sample: Option<u64>,
+        seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let ranked = rank_options(rank, top, min_margin)?;
-        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, witnesses, fast_routines, ranked)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, witnesses, fast_routines, ranked)?.sampled(sample, seed)?;
         let mut rows: Vec<FormGrasp> = Vec::new();
         py.detach(|| {
             in_fork_safe_pool(|| {
@@ -416,7 +420,7 @@ impl Polygon {
 
     /// Counts of form-closure (with `mu`: force-closure) combinations per combination
     /// type (no witnesses built).
-    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true, progress=None, mu=None, second_order=false, rank=false, top=None, min_margin=None))]
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, fast_routines=true, progress=None, mu=None, second_order=false, rank=false, top=None, min_margin=None, sample=None, seed=0))]
     #[allow(clippy::too_many_arguments)]
     fn count_form<'py>(
         &self,
@@ -430,11 +434,41 @@ impl Polygon {
         rank: bool,
         top: Option<usize>,
         min_margin: Option<f64>,
+        sample: Option<u64>,
+        seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let ranked = rank_options(rank, top, min_margin)?;
-        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, false, fast_routines, ranked)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, false, fast_routines, ranked)?.sampled(sample, seed)?;
         let counts = py
             .detach(|| in_fork_safe_pool(|| job.count(&self.inner, |done, total| report(&progress, done, total))))
+            .map_err(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))?;
+        let d = PyDict::new(py);
+        for (k, v) in counts {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// Per combination type, how many form-closure combinations use each feature:
+    /// `{type: [count of e0, ..., e(n-1), v0, ..., v(n-1)]}`.
+    #[pyo3(signature = (include_redundant=false, max_fingers=4, progress=None))]
+    fn feature_counts_form<'py>(
+        &self,
+        py: Python<'py>,
+        include_redundant: bool,
+        max_fingers: usize,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        check_max_fingers(max_fingers)?;
+        let opts = FormOptions { max_fingers, include_redundant, witnesses: false, ..Default::default() };
+        let counts = py
+            .detach(|| {
+                in_fork_safe_pool(|| {
+                    immobilize::enumerate::feature_counts_form_polygon(&self.inner, opts, |done, total| {
+                        report(&progress, done, total)
+                    })
+                })
+            })
             .map_err(|_| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))?;
         let d = PyDict::new(py);
         for (k, v) in counts {
@@ -446,7 +480,7 @@ impl Polygon {
     /// Streams form-closure records to `path` (standard output when None) in `format`
     /// (`"jsonl"` or `"csv"`). `progress(done, total)` is called between chunks with the
     /// number of candidates decided; Ctrl-C stops the run. Returns the records written.
-    #[pyo3(signature = (path, format="jsonl", include_redundant=false, max_fingers=4, progress=None, mu=None, append=false, second_order=false, rank=false, top=None, min_margin=None))]
+    #[pyo3(signature = (path, format="jsonl", include_redundant=false, max_fingers=4, progress=None, mu=None, append=false, second_order=false, rank=false, top=None, min_margin=None, sample=None, seed=0))]
     #[allow(clippy::too_many_arguments)]
     fn write_form(
         &self,
@@ -462,9 +496,11 @@ impl Polygon {
         rank: bool,
         top: Option<usize>,
         min_margin: Option<f64>,
+        sample: Option<u64>,
+        seed: u64,
     ) -> PyResult<u64> {
         let ranked = rank_options(rank, top, min_margin)?;
-        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true, ranked)?;
+        let job = Job::new(py, mu, second_order, max_fingers, include_redundant, true, true, ranked)?.sampled(sample, seed)?;
         let fmt = RecordFormat::parse(format)
             .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))?;
         let mut sink = open_sink(path.as_deref(), append)?;
@@ -691,6 +727,8 @@ enum Job {
     SecondOrder(SecondOrderOptions),
     /// Form closure ranked by margin, best first.
     Ranked(FormOptions, RankOptions),
+    /// A uniform sample of `k` form-closure combinations (seeded), in output order.
+    Sampled(FormOptions, u64, u64),
 }
 
 /// `(rank, top, min_margin)` of the Python signatures, checked.
@@ -761,9 +799,20 @@ impl Job {
         })
     }
 
+    /// The job with `sample = Some(k)`: `k` combinations drawn uniformly (form closure).
+    fn sampled(self, sample: Option<u64>, seed: u64) -> PyResult<Job> {
+        match (sample, self) {
+            (None, job) => Ok(job),
+            (Some(k), Job::Form(o)) => Ok(Job::Sampled(o, k, seed)),
+            (Some(_), _) => Err(PyValueError::new_err(
+                "sampling (sample=K) is for form closure: no mu, no second order, no ranking",
+            )),
+        }
+    }
+
     fn kind(&self) -> RecordKind {
         match self {
-            Job::Form(_) => RecordKind::Form,
+            Job::Form(_) | Job::Sampled(..) => RecordKind::Form,
             Job::Force(o) => RecordKind::Force { mu: o.mu.clone() },
             Job::SecondOrder(_) => RecordKind::SecondOrder,
             Job::Ranked(..) => RecordKind::FormRanked,
@@ -784,6 +833,13 @@ impl Job {
                 }
                 Ok(())
             }
+            Job::Sampled(o, k, seed) => {
+                let rows = immobilize::enumerate::sample_form_polygon(part, *o, *k, *seed, progress)?;
+                for c in rows.chunks(4096) {
+                    emit_batch(c)?;
+                }
+                Ok(())
+            }
             Job::Form(o) => enumerate_form_polygon_batched(part, *o, emit_batch, progress),
             Job::Force(o) => enumerate_force_polygon_batched(part, o, emit_batch, progress),
             Job::SecondOrder(o) => enumerate_second_order_polygon_batched(part, *o, emit_batch, progress),
@@ -799,6 +855,15 @@ impl Job {
             Job::Form(o) => count_form_polygon_progress(part, *o, progress),
             Job::Force(o) => count_force_polygon_progress(part, o, progress),
             Job::SecondOrder(o) => count_second_order_polygon_progress(part, *o, progress),
+            Job::Sampled(o, k, seed) => {
+                let o = FormOptions { witnesses: false, ..*o };
+                let rows = immobilize::enumerate::sample_form_polygon(part, o, *k, *seed, progress)?;
+                let mut counts = std::collections::BTreeMap::new();
+                for g in &rows {
+                    *counts.entry(immobilize::enumerate::combination_type(&g.features)).or_default() += 1;
+                }
+                Ok(counts)
+            }
             Job::Ranked(o, r) => {
                 let rows = immobilize::enumerate::rank_form_polygon(part, *o, *r, progress)?;
                 let mut counts = std::collections::BTreeMap::new();

@@ -40,7 +40,10 @@ use std::collections::BTreeMap;
 
 use super::combination::NormalTable;
 use super::form_four_edges::{count_four_edges, enumerate_four_edges, EdgeTriples};
-use super::form_rectilinear::{count_rectilinear_four_edges, enumerate_rectilinear_four_edges, RectClasses};
+use super::form_rectilinear::{
+    count_rectilinear_four_edges, enumerate_rectilinear_four_edges, per_edge_rectilinear_four_edges, RectClasses,
+    RectProducts,
+};
 use super::form_walk::{add_extensions, key, plans, AngularIndex, ExtMap, Found, Hit, ItemTable, KeySet, Walker};
 use crate::part::{Feature, Finger, Polygon};
 
@@ -177,7 +180,7 @@ pub fn enumerate_form_polygon(
     emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
     progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
-    run(part, opts, false, None, emit, progress)
+    run(part, opts, FourEdges::Emit, None, emit, progress)
 }
 
 /// [`enumerate_form_polygon`] delivering the grasps in order, a batch at a time, so that
@@ -193,7 +196,7 @@ pub fn enumerate_form_polygon_batched(
     run(
         part,
         opts,
-        false,
+        FourEdges::Emit,
         None,
         |g| {
             pending.push(g);
@@ -231,7 +234,7 @@ pub fn count_form_polygon_progress(
     run(
         part,
         opts,
-        true,
+        FourEdges::Apart,
         Some(&mut tally),
         |g| {
             *counts.borrow_mut().entry(combination_type(&g.features)).or_default() += 1;
@@ -261,16 +264,175 @@ pub fn count_form_polygon_progress(
     Ok(counts)
 }
 
+/// Per combination type, how many of its combinations use each feature (a combination
+/// that uses a feature twice counts once): `counts[type][i]` for edge `e<i>` and
+/// `counts[type][n + i]` for vertex `v<i>`. Four-edge grasps of rectilinear parts come
+/// from the class sizes of the sorted-list products (no grasp visited); every other
+/// combination is tallied as the enumeration finds it, without witnesses or records.
+pub fn feature_counts_form_polygon(
+    part: &Polygon,
+    opts: FormOptions,
+    progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<BTreeMap<String, Vec<u64>>> {
+    let opts = FormOptions { witnesses: false, ..opts };
+    let n = part.len();
+    let mut counts: BTreeMap<String, Vec<u64>> = BTreeMap::new();
+    run(
+        part,
+        opts,
+        FourEdges::RectApart,
+        None,
+        |g| {
+            let row = counts.entry(combination_type(&g.features)).or_insert_with(|| vec![0; 2 * n]);
+            for (i, f) in g.features.iter().enumerate() {
+                if i > 0 && g.features[i - 1] == *f {
+                    continue;
+                }
+                row[match *f {
+                    Feature::Edge(e) => e,
+                    Feature::Vertex(v) => n + v,
+                }] += 1;
+            }
+            Ok(())
+        },
+        progress,
+    )?;
+    if opts.max_fingers >= 4 && opts.fast_routines {
+        if let Some(c) = RectClasses::new(part, &allowed_edges(part, opts.min_edge_length)) {
+            let per = per_edge_rectilinear_four_edges(&c, n);
+            if per.iter().any(|&k| k > 0) {
+                let row = counts.entry("4e".to_string()).or_insert_with(|| vec![0; 2 * n]);
+                row.iter_mut().zip(per).for_each(|(r, k)| *r += k);
+            }
+        }
+    }
+    Ok(counts)
+}
+
+/// A small exact generator for sampling (splitmix64), deterministic per seed.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `0..bound` (`bound > 0`), exactly: draws at or above the largest
+    /// multiple of `bound` below 2^64 are rejected.
+    fn below(&mut self, bound: u64) -> u64 {
+        let rest = (u64::MAX % bound + 1) % bound; // 2^64 mod bound
+        loop {
+            let x = self.next();
+            if x <= u64::MAX - rest {
+                return x % bound;
+            }
+        }
+    }
+}
+
+/// `k` distinct ranks of `0..total`, uniformly among all such sets (Floyd's algorithm),
+/// sorted.
+fn sample_ranks(total: u64, k: u64, seed: u64) -> Vec<u64> {
+    if k >= total {
+        return (0..total).collect();
+    }
+    let mut rng = SplitMix(seed);
+    let mut chosen: HashSet<u64> = HashSet::with_capacity(k as usize);
+    for j in total - k..total {
+        let t = rng.below(j + 1);
+        if !chosen.insert(t) {
+            chosen.insert(j);
+        }
+    }
+    let mut out: Vec<u64> = chosen.into_iter().collect();
+    out.sort_unstable();
+    out
+}
+
+/// `k` of the reported combinations (all of them when there are at most `k`), chosen
+/// uniformly at random among all sets of `k` (deterministic per `seed`), in output order
+/// and with witnesses. The combinations are ranked in the order of
+/// [`enumerate_form_polygon`]; ranks among the four-edge grasps of a rectilinear part
+/// are read off the sorted-list products directly, every other rank is found by the
+/// enumeration without witnesses.
+pub fn sample_form_polygon(
+    part: &Polygon,
+    opts: FormOptions,
+    k: u64,
+    seed: u64,
+    mut progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<Vec<FormGrasp>> {
+    let witnesses = opts.witnesses;
+    let counts = count_form_polygon_progress(part, opts, &mut progress)?;
+    let total: u64 = counts.values().sum();
+    let ranks = sample_ranks(total, k, seed);
+    let rect = if opts.max_fingers >= 4 && opts.fast_routines {
+        RectClasses::new(part, &allowed_edges(part, opts.min_edge_length)).map(|c| RectProducts::new(&c))
+    } else {
+        None
+    };
+    let products = rect.as_ref().map_or(0, |r| r.len());
+    let mut out: Vec<FormGrasp> = Vec::with_capacity(ranks.len());
+    // Ranks in increasing order; `next` indexes the first rank not yet reached.
+    let mut next = 0usize;
+    let mut pos = 0u64;
+    let mut shifted = false;
+    // The products sit first among the four-finger combinations: read their ranks.
+    let skip_products = |pos: &mut u64, next: &mut usize, out: &mut Vec<FormGrasp>| {
+        while *next < ranks.len() && ranks[*next] < *pos + products {
+            let f = rect.as_ref().expect("products").get(ranks[*next] - *pos);
+            out.push(FormGrasp { features: f.to_vec(), redundant: false, witness: Vec::new(), meet: None, region: None });
+            *next += 1;
+        }
+        *pos += products;
+    };
+    if !ranks.is_empty() {
+        run(
+            part,
+            FormOptions { witnesses: false, ..opts },
+            FourEdges::RectApart,
+            None,
+            |g| {
+                if !shifted && g.features.len() == 4 {
+                    shifted = true;
+                    skip_products(&mut pos, &mut next, &mut out);
+                }
+                if next < ranks.len() && ranks[next] == pos {
+                    next += 1;
+                    out.push(g);
+                }
+                pos += 1;
+                Ok(())
+            },
+            &mut progress,
+        )?;
+        if !shifted {
+            skip_products(&mut pos, &mut next, &mut out);
+        }
+        debug_assert_eq!(pos, total);
+    }
+    debug_assert_eq!(out.len(), ranks.len());
+    if witnesses {
+        let table = NormalTable::new(part);
+        out.par_iter_mut().for_each(|g| g.witness = table.witness(&g.features));
+    }
+    Ok(out)
+}
+
 fn run(
     part: &Polygon,
     opts: FormOptions,
-    counting: bool,
+    four_edges: FourEdges,
     tally: Option<&mut dyn FnMut(String, u64)>,
     mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
     if opts.fast_routines {
-        return run_walks(part, opts, counting, tally, emit, progress);
+        return run_walks(part, opts, four_edges, tally, emit, progress);
     }
     // The candidate loop: every multiset decided on its own.
     let table = NormalTable::new(part);
@@ -319,13 +481,27 @@ fn run(
     Ok(())
 }
 
+/// What the walks' run does with four-edge grasps that a faster routine covers (the
+/// sorted-list products of rectilinear parts, the edge triples of parts without
+/// antiparallel edges); every other combination is emitted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FourEdges {
+    /// Emit them, in order, before the other four-finger types.
+    Emit,
+    /// Leave both out (the caller counts them from the products and the triples).
+    Apart,
+    /// Leave the rectilinear products out (the caller reads them from the products);
+    /// emit the edge triples' grasps.
+    RectApart,
+}
+
 /// The output-sensitive path: the angular walks of [`super::form_walk`] for every type
 /// the sorted-list products and the edge triples do not cover.
 #[allow(clippy::too_many_arguments)]
 fn run_walks(
     part: &Polygon,
     opts: FormOptions,
-    counting: bool,
+    four_edges: FourEdges,
     mut tally: Option<&mut dyn FnMut(String, u64)>,
     mut outer: impl FnMut(FormGrasp) -> std::io::Result<()>,
     mut progress: impl FnMut(u64, u64) -> bool,
@@ -337,6 +513,7 @@ fn run_walks(
     let rect = if four { RectClasses::new(part, &allowed) } else { None };
     // Other parts without antiparallel edges: four-edge grasps from the edge triples
     // (not built when only counting: the caller counts them separately).
+    let counting = four_edges == FourEdges::Apart;
     let triples = if four && rect.is_none() && !counting { EdgeTriples::new(table, part.len(), &allowed) } else { None };
     let four_edges_elsewhere =
         rect.is_some() || triples.is_some() || (counting && four && EdgeTriples::applicable(table, part.len()));
@@ -357,7 +534,7 @@ fn run_walks(
     let mut done = 0u64;
     for k in 2..=max {
         if k == 4 && !counting {
-            if let Some(c) = &rect {
+            if let Some(c) = rect.as_ref().filter(|_| four_edges == FourEdges::Emit) {
                 enumerate_rectilinear_four_edges(c, table, false, &mut emit)?;
             }
             if let Some(t) = &triples {
@@ -516,6 +693,7 @@ pub fn combination_type(ms: &[Feature]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::HashMap;
 
     #[test]
     fn counts_match_the_generator() {
@@ -597,6 +775,100 @@ mod tests {
                 if i < 3 {
                     assert!(!want.is_empty());
                 }
+            }
+        }
+    }
+
+    fn comb(teeth: usize) -> Polygon {
+        let w = (2 * teeth - 1) as f64;
+        let mut v = vec![[0.0, 0.0], [w, 0.0], [w, 3.0]];
+        for k in 0..teeth - 1 {
+            let x = w - 2.0 * k as f64 - 1.0;
+            v.extend([[x, 3.0], [x, 1.0], [x - 1.0, 1.0], [x - 1.0, 3.0]]);
+        }
+        v.push([0.0, 3.0]);
+        Polygon::new(v).unwrap()
+    }
+
+    fn stat_parts() -> Vec<Polygon> {
+        let mut parts = vec![comb(4), comb(7)];
+        // Rectilinear staircases and a cross: collinear runs, overlapping spans.
+        parts.push(Polygon::new(vec![[0., 0.], [4., 0.], [4., 1.], [3., 1.], [3., 2.], [2., 2.], [2., 3.], [0., 3.]]).unwrap());
+        parts.push(Polygon::new(vec![[1., 0.], [2., 0.], [2., 1.], [3., 1.], [3., 2.], [2., 2.], [2., 3.], [1., 3.], [1., 2.], [0., 2.], [0., 1.], [1., 1.]]).unwrap());
+        for seed in 0..6 {
+            parts.push(random_part(300 + seed, 9 + seed as usize % 5, false));
+            parts.push(random_part(400 + seed, 10 + seed as usize % 4, true));
+        }
+        parts
+    }
+
+    /// Per-feature counts (rectilinear four-edge grasps from class sizes) equal the
+    /// tallies of the full listing.
+    #[test]
+    fn feature_counts_equal_the_listing() {
+        for (i, p) in stat_parts().iter().enumerate() {
+            for max_fingers in [3, 4] {
+                let opts = FormOptions { witnesses: false, max_fingers, ..FormOptions::default() };
+                let n = p.len();
+                let mut want: BTreeMap<String, Vec<u64>> = BTreeMap::new();
+                for (fs, _) in listing(p, FormOptions { fast_routines: false, ..opts }) {
+                    let row = want.entry(combination_type(&fs)).or_insert_with(|| vec![0; 2 * n]);
+                    let mut seen = fs.clone();
+                    seen.dedup();
+                    for f in seen {
+                        row[match f {
+                            Feature::Edge(e) => e,
+                            Feature::Vertex(v) => n + v,
+                        }] += 1;
+                    }
+                }
+                let got = feature_counts_form_polygon(p, opts, |_, _| true).unwrap();
+                assert_eq!(got, want, "part {i}, {max_fingers} fingers");
+                if i < 4 && max_fingers == 4 {
+                    assert!(got.contains_key("4e"), "part {i}");
+                }
+            }
+        }
+    }
+
+    /// A sample is a set of distinct combinations of the listing, in its order, the
+    /// whole listing when it asks for as many; witnesses hold; every combination is
+    /// drawn about equally often over many seeds.
+    #[test]
+    fn samples_come_from_the_listing_uniformly() {
+        for (i, p) in stat_parts().iter().enumerate() {
+            let opts = FormOptions::default();
+            let mut all = Vec::new();
+            enumerate_form_polygon(p, FormOptions { witnesses: false, ..opts }, |g| Ok(all.push(g.features)), |_, _| true)
+                .unwrap();
+            let whole = sample_form_polygon(p, opts, all.len() as u64 + 3, 1, |_, _| true).unwrap();
+            assert_eq!(whole.iter().map(|g| g.features.clone()).collect::<Vec<_>>(), all, "part {i}");
+            for g in &whole {
+                let v = crate::closure::check_grasp(p, &g.witness, None, crate::closure::CheckOptions::default()).unwrap();
+                assert!(v.form_closure, "part {i}: {:?}", g.features);
+            }
+            let k = (all.len() / 3).max(1) as u64;
+            let rank: HashMap<&Vec<Feature>, usize> = all.iter().enumerate().map(|(r, f)| (f, r)).collect();
+            let mut hits = vec![0u32; all.len()];
+            let seeds = 400;
+            for seed in 0..seeds {
+                let s = sample_form_polygon(p, FormOptions { witnesses: false, ..opts }, k, seed, |_, _| true).unwrap();
+                assert_eq!(s.len() as u64, k.min(all.len() as u64));
+                let ranks: Vec<usize> = s.iter().map(|g| rank[&g.features]).collect();
+                assert!(ranks.windows(2).all(|w| w[0] < w[1]), "part {i}: order and distinctness");
+                for r in ranks {
+                    hits[r] += 1;
+                }
+            }
+            let again = sample_form_polygon(p, opts, k, 7, |_, _| true).unwrap();
+            assert_eq!(again, sample_form_polygon(p, opts, k, 7, |_, _| true).unwrap(), "deterministic");
+            // Each combination is drawn with probability k/K: binomial counts over the
+            // seeds, within 6 standard deviations (fixed seeds: the check is deterministic).
+            let (kk, total) = (k as f64, all.len() as f64);
+            let mean = seeds as f64 * kk / total;
+            let sd = (seeds as f64 * kk / total * (1.0 - kk / total)).sqrt();
+            for (r, &h) in hits.iter().enumerate() {
+                assert!((h as f64 - mean).abs() <= 6.0 * sd + 1e-9, "part {i}: rank {r} drawn {h}, mean {mean:.1}");
             }
         }
     }

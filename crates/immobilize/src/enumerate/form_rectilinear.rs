@@ -99,6 +99,88 @@ pub fn count_rectilinear_four_edges(c: &RectClasses) -> u64 {
     t11 * all_ns + t10 * (u11 + u01) + t01 * (u11 + u10)
 }
 
+/// Per `p` of `ps`: `(both, q below p, p below q)` over the `q` of `qs`.
+fn per_edge_classes(ps: &[Span], qs: &[Span]) -> Vec<(u64, u64, u64)> {
+    let mut his: Vec<f64> = qs.iter().map(|q| q.hi).collect();
+    let mut los: Vec<f64> = qs.iter().map(|q| q.lo).collect();
+    his.sort_by(f64::total_cmp);
+    los.sort_by(f64::total_cmp);
+    ps.iter()
+        .map(|p| {
+            let below = his.partition_point(|&h| h <= p.lo) as u64;
+            let above = (los.len() - los.partition_point(|&l| l < p.hi)) as u64;
+            (qs.len() as u64 - below - above, below, above)
+        })
+        .collect()
+}
+
+/// Per edge (indexed by edge), the number of four-edge form-closure grasps that use it,
+/// from class sizes alone (O(n log n), no grasp visited).
+pub fn per_edge_rectilinear_four_edges(c: &RectClasses, n: usize) -> Vec<u64> {
+    let (t11, t10, t01) = classes(&c.e, &c.w);
+    let (u11, u01, u10) = classes(&c.n, &c.s);
+    let all_ns = u11 + u10 + u01;
+    let mut out = vec![0u64; n];
+    // An EW edge with (both, w below e, e below w) partners meets every NS pair, the NS
+    // pairs with d, and those with c, as the three products require.
+    let ew = |(b, wb, eb): (u64, u64, u64)| b * all_ns + wb * (u11 + u01) + eb * (u11 + u10);
+    for (p, k) in c.e.iter().zip(per_edge_classes(&c.e, &c.w)) {
+        out[p.edge] += ew(k);
+    }
+    for (q, (b, eb, wb)) in c.w.iter().zip(per_edge_classes(&c.w, &c.e)) {
+        out[q.edge] += ew((b, wb, eb));
+    }
+    let ns = |(b, sb, nb): (u64, u64, u64)| t11 * (b + sb + nb) + t10 * (b + sb) + t01 * (b + nb);
+    for (p, k) in c.n.iter().zip(per_edge_classes(&c.n, &c.s)) {
+        out[p.edge] += ns(k);
+    }
+    for (q, (b, nb, sb)) in c.s.iter().zip(per_edge_classes(&c.s, &c.n)) {
+        out[q.edge] += ns((b, sb, nb));
+    }
+    out
+}
+
+/// The four-edge grasps as three products of pair lists, in the order
+/// [`enumerate_rectilinear_four_edges`] lists them, and the grasp of any rank among them.
+pub struct RectProducts {
+    blocks: [(Vec<(usize, usize)>, Vec<(usize, usize)>); 3],
+}
+
+impl RectProducts {
+    pub fn new(c: &RectClasses) -> RectProducts {
+        let [t11, t10, t01] = pair_lists(&c.e, &c.w);
+        let [u11, u01, u10] = pair_lists(&c.n, &c.s);
+        let all: Vec<(usize, usize)> = u11.iter().chain(&u10).chain(&u01).copied().collect();
+        let with_d: Vec<(usize, usize)> = u11.iter().chain(&u01).copied().collect();
+        let with_c: Vec<(usize, usize)> = u11.iter().chain(&u10).copied().collect();
+        RectProducts { blocks: [(t11, all), (t10, with_d), (t01, with_c)] }
+    }
+
+    pub fn len(&self) -> u64 {
+        self.blocks.iter().map(|(a, b)| a.len() as u64 * b.len() as u64).sum()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The grasp of rank `r` (`r < len()`), features sorted.
+    pub fn get(&self, mut r: u64) -> [Feature; 4] {
+        for (ew, ns) in &self.blocks {
+            let size = ew.len() as u64 * ns.len() as u64;
+            if r < size {
+                let (e, w) = ew[(r / ns.len() as u64) as usize];
+                let (n, s) = ns[(r % ns.len() as u64) as usize];
+                let mut f = [Feature::Edge(e), Feature::Edge(w), Feature::Edge(n), Feature::Edge(s)];
+                f.sort();
+                return f;
+            }
+            r -= size;
+        }
+        panic!("rank beyond the products");
+    }
+}
+
 /// Pairs of `ps x qs` split by class: (both, q below p, p below q).
 fn pair_lists(ps: &[Span], qs: &[Span]) -> [Vec<(usize, usize)>; 3] {
     let mut out = [Vec::new(), Vec::new(), Vec::new()];
@@ -124,14 +206,9 @@ pub fn enumerate_rectilinear_four_edges(
     witnesses: bool,
     emit: &mut dyn FnMut(FormGrasp) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let [t11, t10, t01] = pair_lists(&c.e, &c.w);
-    let [u11, u01, u10] = pair_lists(&c.n, &c.s);
-    let all: Vec<&(usize, usize)> = u11.iter().chain(&u10).chain(&u01).collect();
-    let with_d: Vec<&(usize, usize)> = u11.iter().chain(&u01).collect();
-    let with_c: Vec<&(usize, usize)> = u11.iter().chain(&u10).collect();
-    for (ew, ns) in [(&t11, &all), (&t10, &with_d), (&t01, &with_c)] {
-        for &(e, w) in ew.iter() {
-            for &&(n, s) in ns.iter() {
+    for (ew, ns) in &RectProducts::new(c).blocks {
+        for &(e, w) in ew {
+            for &(n, s) in ns {
                 let mut f = [Feature::Edge(e), Feature::Edge(w), Feature::Edge(n), Feature::Edge(s)];
                 f.sort();
                 debug_assert!(table.admits(&f), "{f:?}");
