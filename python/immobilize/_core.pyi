@@ -65,28 +65,35 @@ class Polygon:
     # given (then max_fingers is 2 or 3), or second-order immobility with
     # second_order=True (no mu, max_fingers 2 or 3, no include_redundant).
     # rank/top/min_margin (form closure only): most robust region per row, best first.
+    # sample/seed (form closure only): sample rows drawn uniformly, in output order.
     def enumerate_form(
         self, include_redundant: bool = False, max_fingers: int = 4, witnesses: bool = True,
         fast_routines: bool = True, mu: tuple[int, int] | None = None,
         second_order: bool = False, rank: bool = False, top: int | None = None,
-        min_margin: float | None = None,
+        min_margin: float | None = None, sample: int | None = None, seed: int = 0,
     ) -> dict[str, npt.NDArray[Any]]: ...
     def iter_form(
         self, include_redundant: bool, max_fingers: int, batch_size: int,
         mu: tuple[int, int] | None = None, second_order: bool = False, rank: bool = False,
         top: int | None = None, min_margin: float | None = None,
+        sample: int | None = None, seed: int = 0,
     ) -> FormBatches: ...
     def count_form(
         self, include_redundant: bool = False, max_fingers: int = 4, fast_routines: bool = True,
         progress: Callable[[int, int], Any] | None = None, mu: tuple[int, int] | None = None,
         second_order: bool = False, rank: bool = False, top: int | None = None,
-        min_margin: float | None = None,
+        min_margin: float | None = None, sample: int | None = None, seed: int = 0,
     ) -> dict[str, int]: ...
+    def feature_counts_form(
+        self, include_redundant: bool = False, max_fingers: int = 4,
+        progress: Callable[[int, int], Any] | None = None,
+    ) -> dict[str, list[int]]: ...
     def write_form(
         self, path: str | None, format: str = "jsonl", include_redundant: bool = False,
         max_fingers: int = 4, progress: Callable[[int, int], Any] | None = None,
         mu: tuple[int, int] | None = None, append: bool = False, second_order: bool = False,
         rank: bool = False, top: int | None = None, min_margin: float | None = None,
+        sample: int | None = None, seed: int = 0,
     ) -> int: ...
     def region(
         self, features: Sequence[tuple[str, int]]
