@@ -116,7 +116,7 @@ def main() -> None:
     ap.add_argument("--out", default=str(HERE / "results" / "enumerate_form.json"))
     args = ap.parse_args()
     sizes = {"comb": [5, 10, 20] if args.quick else [5, 10, 20, 25, 40, 50, 100, 200, 400, 800],
-             "star": [20, 40] if args.quick else [20, 40, 60, 80, 120, 200],
+             "star": [20, 40] if args.quick else [20, 40, 60, 80, 120, 200, 260, 300],
              "convex": [50, 100] if args.quick else [50, 100, 200]}
     # The plain candidate loop too, where it finishes in reasonable time (the 200-vertex
     # star is the dense target and runs for a few minutes).

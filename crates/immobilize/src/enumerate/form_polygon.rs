@@ -15,7 +15,7 @@
 //!   remaining parts): the angular walks of [`super::form_walk`], which generate only
 //!   candidates whose normals can positively span the plane, cut prefixes that already
 //!   contain an admitted combination, and decide the last feature from precomputed
-//!   circuit tables on parts of up to 450 force directions.
+//!   circuit tables on parts of up to 800 force directions (450 on rectilinear parts).
 //!
 //! A multiset (an edge at most twice, a concave vertex at most once; a third finger on a
 //! straight edge never helps, two at one vertex add nothing) is *redundant* when a
@@ -871,6 +871,32 @@ mod tests {
                 assert!((h as f64 - mean).abs() <= 6.0 * sd + 1e-9, "part {i}: rank {r} drawn {h}, mean {mean:.1}");
             }
         }
+    }
+
+    /// A comb whose left side leans a little: not rectilinear, antiparallel edges
+    /// everywhere (four-edge grasps from the walks), many vertex types.
+    fn leaning_comb(teeth: usize) -> Polygon {
+        let mut p = comb(teeth).vertices().to_vec();
+        let last = p.len() - 1;
+        p[last][0] -= 0.25;
+        Polygon::new(p).unwrap()
+    }
+
+    /// Bit tables beyond the 450 items rectilinear parts stop at: the same listing as the
+    /// walks that decide every candidate, every type included.
+    #[test]
+    fn large_bit_tables_equal_the_untabled_walks() {
+        let p = leaning_comb(60);
+        let size = p.len() + 2 * p.concave_vertices().len();
+        assert!(size > ItemTable::MAX_ITEMS_RECTILINEAR && size <= ItemTable::MAX_ITEMS, "{size}");
+        let base = FormOptions { witnesses: false, ..FormOptions::default() };
+        let t0 = std::time::Instant::now();
+        let want = listing(&p, FormOptions { bit_tables: false, ..base });
+        let untabled = t0.elapsed();
+        assert_eq!(listing(&p, base), want);
+        let types: std::collections::BTreeSet<String> = want.iter().map(|(f, _)| combination_type(f)).collect();
+        eprintln!("{} combinations {types:?}; untabled {:?}", want.len(), untabled);
+        assert!(types.contains("4e") && types.contains("1v+2e") && types.contains("2v+1e"), "{types:?}");
     }
 
     #[test]

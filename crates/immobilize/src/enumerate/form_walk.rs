@@ -593,15 +593,24 @@ pub struct ItemTable {
 }
 
 impl ItemTable {
-    /// Largest item count the table is built for (its rows take `size^3 / 2` bytes).
-    pub const MAX_ITEMS: usize = 450;
+    /// Largest item count the table is built for (its rows take `size^3 / 2` bytes:
+    /// 255 MB at 800).
+    pub const MAX_ITEMS: usize = 800;
+    /// Largest item count for rectilinear parts: their walks cut well without the tables
+    /// (four normal directions), so beyond this the cubic build costs more than it saves.
+    pub const MAX_ITEMS_RECTILINEAR: usize = 450;
+
+    /// Whether the table is built for a part with `size` items.
+    pub fn worth_building(part: &Polygon, size: usize) -> bool {
+        size <= if part.is_rectilinear() { Self::MAX_ITEMS_RECTILINEAR } else { Self::MAX_ITEMS }
+    }
 
     pub fn new(part: &Polygon, table: &NormalTable<'_>, idx: &AngularIndex) -> Option<ItemTable> {
         use rayon::prelude::*;
         let n = part.len();
         let cv = &idx.cv;
         let size = n + 2 * cv.len();
-        if size > Self::MAX_ITEMS {
+        if !Self::worth_building(part, size) {
             return None;
         }
         let item = |x: usize| {
