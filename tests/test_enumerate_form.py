@@ -270,3 +270,19 @@ def test_cli_per_feature_counts_and_samples(tmp_path):
                  ["--sample", "3", "--rank", "margin"]):
         proc = subprocess.run(CLI + ["enumerate", str(part), *args], capture_output=True, text=True)
         assert proc.returncode == 2 and "Traceback" not in proc.stderr, args
+
+
+@pytest.mark.parametrize("kwargs, kind", [
+    ({"sample": -1}, "bad-sample"), ({"sample": True}, "bad-sample"), ({"sample": 2.5}, "bad-sample"),
+    ({"sample": 3, "seed": -2}, "bad-seed"), ({"sample": 3, "rank": "margin"}, "bad-sample"),
+    ({"sample": 3, "top": 2}, "bad-sample")])
+def test_bad_sample_options_are_clear_errors(kwargs, kind):
+    from immobilize.errors import InvalidGraspError
+    part = Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]])
+    with pytest.raises(InvalidGraspError) as e:
+        part.enumerate("form", **kwargs)
+    assert e.value.kind == kind
+    with pytest.raises(InvalidGraspError):
+        part.enumerate("force", mu=0.3, sample=3)
+    with pytest.raises(InvalidGraspError):
+        part.feature_counts("force")

@@ -544,6 +544,14 @@ impl NormalTable<'_> {
         }
     }
 
+    /// The filtered frictionless wrench of a finger on `edge` at `t`: the edge's normal
+    /// and the torque interpolated between the torques at its ends.
+    fn edge_wrench(&self, edge: usize, t: &ExactParam) -> [Approx; 3] {
+        let x = &self.edges[edge];
+        let (ta, tb) = if self.part.sigma() > 0.0 { (x.lo, x.hi) } else { (x.hi, x.lo) };
+        [x.n[0], x.n[1], ta.add(t.approx().mul(tb.add(ta.neg())))]
+    }
+
     /// [`WrenchSet::new`] without friction, its filtered values taken from the table
     /// (the normal and the torques at the edge's ends are already there).
     fn frictionless_set(&self, fingers: &[Finger]) -> WrenchSet {
@@ -554,9 +562,7 @@ impl NormalTable<'_> {
         for (k, f) in fingers.iter().enumerate() {
             match f {
                 Finger::Edge { edge, t } => {
-                    let x = &self.edges[*edge];
-                    let (ta, tb) = if sigma > 0.0 { (x.lo, x.hi) } else { (x.hi, x.lo) };
-                    let tau = ta.add(t.approx().mul(tb.add(ta.neg())));
+                    let approx = self.edge_wrench(*edge, t);
                     let (a, b) = part.edge(*edge);
                     let source = GeneratorSource {
                         a,
@@ -566,7 +572,7 @@ impl NormalTable<'_> {
                         friction: None,
                         finger: k,
                     };
-                    gens.push(Generator { source, approx: [x.n[0], x.n[1], tau] });
+                    gens.push(Generator { source, approx });
                 }
                 Finger::Vertex { vertex } => {
                     let p = part.vertex(*vertex);
@@ -804,8 +810,6 @@ struct QuickSet<'a, 't, 'p> {
 
 impl<'a, 't, 'p> QuickSet<'a, 't, 'p> {
     fn new(table: &'t NormalTable<'p>, fingers: &'a [Finger]) -> Self {
-        let part = table.part;
-        let sigma = part.sigma();
         let zero = Approx::exact(0.0);
         let mut q = QuickSet {
             table,
@@ -819,10 +823,7 @@ impl<'a, 't, 'p> QuickSet<'a, 't, 'p> {
         for (k, f) in fingers.iter().enumerate() {
             match f {
                 Finger::Edge { edge, t } => {
-                    let x = &table.edges[*edge];
-                    let (ta, tb) = if sigma > 0.0 { (x.lo, x.hi) } else { (x.hi, x.lo) };
-                    let tau = ta.add(t.approx().mul(tb.add(ta.neg())));
-                    q.approx[q.len] = [x.n[0], x.n[1], tau];
+                    q.approx[q.len] = table.edge_wrench(*edge, t);
                     q.finger[q.len] = k as u8;
                     q.len += 1;
                 }
