@@ -169,16 +169,164 @@ pub fn enumerate_four_edges(
     Ok(())
 }
 
-/// Counts of four-edge grasps: `(distinct edges, one edge doubled)`.
-pub fn count_four_edges(tri: &EdgeTriples, table: &NormalTable<'_>) -> (u64, u64) {
-    let (mut distinct, mut doubled) = (0u64, 0u64);
-    let _ = enumerate_four_edges(tri, table, false, &mut |g| {
-        if g.features.windows(2).any(|w| w[0] == w[1]) {
-            doubled += 1;
-        } else {
-            distinct += 1;
+/// Per pair `(a, b)`: how many third edges `x` make `{a, b, x}` a circuit, by label:
+/// `[balanced, negative only, positive only, neither]`.
+fn pair_classes(tri: &EdgeTriples, a: usize, b: usize, mut each: impl FnMut(usize, usize)) -> [u64; 4] {
+    let mut c = [0u64; 4];
+    for x in 0..tri.n {
+        if x == a || x == b || !tri.allowed[x] {
+            continue;
         }
-        Ok(())
-    });
+        let i = tri.get([a, b, x]);
+        if !i.circuit {
+            continue;
+        }
+        let k = match (i.neg, i.pos) {
+            (true, true) => 0,
+            (true, false) => 1,
+            (false, true) => 2,
+            (false, false) => 3,
+        };
+        c[k] += 1;
+        each(x, k);
+    }
+    c
+}
+
+/// Grasps `{a, b, x, y}` whose two circuits are `{a, b, x}` and `{a, b, y}`, from the
+/// pair's class counts: a balanced circuit with any other, or a negative-only with a
+/// positive-only one.
+fn pair_grasps([bal, neg, pos, none]: [u64; 4]) -> u64 {
+    bal * bal.saturating_sub(1) / 2 + bal * (neg + pos + none) + neg * pos
+}
+
+/// How many of those grasps a third edge of label `k` is in.
+fn partners([bal, neg, pos, none]: [u64; 4], k: usize) -> u64 {
+    match k {
+        0 => bal - 1 + neg + pos + none,
+        1 => bal + pos,
+        2 => bal + neg,
+        _ => bal,
+    }
+}
+
+/// Counts of four-edge grasps: `(distinct edges, one edge doubled)`, without visiting
+/// them.
+///
+/// Four normals that positively span the plane, no two antiparallel, contain exactly two
+/// circuits, and those share two edges (the origin lies in exactly one of the two
+/// triangles on each diagonal of the quadrilateral of directions; a repeated direction
+/// gives the two triangles with either copy). So every grasp `{a, b, x, y}` is counted
+/// once, at the pair `{a, b}` its circuits share, by [`pair_grasps`]: O(n^3) table reads
+/// however many grasps there are. One edge doubled: three grasps per balanced triple.
+pub fn count_four_edges(tri: &EdgeTriples, _table: &NormalTable<'_>) -> (u64, u64) {
+    use rayon::prelude::*;
+    let n = tri.n;
+    let ok = &tri.allowed;
+    (0..n)
+        .into_par_iter()
+        .filter(|&a| ok[a])
+        .map(|a| {
+            let (mut distinct, mut balanced) = (0u64, 0u64);
+            for b in (a + 1..n).filter(|&b| ok[b]) {
+                let c = pair_classes(tri, a, b, |x, k| balanced += (k == 0 && x > b) as u64);
+                distinct += pair_grasps(c);
+            }
+            (distinct, 3 * balanced)
+        })
+        .reduce(|| (0, 0), |x, y| (x.0 + y.0, x.1 + y.1))
+}
+
+/// Per edge: `(distinct-edge grasps using it, one-edge-doubled grasps using it)`, from
+/// the same pair counts as [`count_four_edges`].
+pub fn per_edge_four_edges(tri: &EdgeTriples) -> (Vec<u64>, Vec<u64>) {
+    let n = tri.n;
+    let ok = &tri.allowed;
+    let (mut distinct, mut doubled) = (vec![0u64; n], vec![0u64; n]);
+    let mut members: Vec<(usize, usize)> = Vec::with_capacity(n);
+    for a in (0..n).filter(|&a| ok[a]) {
+        for b in (a + 1..n).filter(|&b| ok[b]) {
+            members.clear();
+            let c = pair_classes(tri, a, b, |x, k| members.push((x, k)));
+            let g = pair_grasps(c);
+            distinct[a] += g;
+            distinct[b] += g;
+            for &(x, k) in &members {
+                distinct[x] += partners(c, k);
+                if k == 0 && x > b {
+                    // A balanced triple: its three doubled grasps use each of its edges.
+                    for e in [a, b, x] {
+                        doubled[e] += 3;
+                    }
+                }
+            }
+        }
+    }
     (distinct, doubled)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::part::Polygon;
+
+    fn random_part(seed: u64, n: usize) -> Polygon {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        loop {
+            let mut ang: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
+            ang.sort_by(f64::total_cmp);
+            let v: Vec<[f64; 2]> = ang
+                .iter()
+                .map(|&a| {
+                    let r = if seed % 3 == 0 { 1.0 } else { rng.gen_range(1.0..3.0) };
+                    [r * a.cos(), r * a.sin()]
+                })
+                .collect();
+            if let Ok(p) = Polygon::new(v) {
+                return p;
+            }
+        }
+    }
+
+    /// Counts and per-edge counts from the pairs equal the tallies of the listing, on
+    /// stars and convex polygons, every edge allowed and only the longer ones.
+    #[test]
+    fn pair_counts_equal_the_listing() {
+        let mut tried = 0;
+        for seed in 0..40u64 {
+            let p = random_part(seed, 8 + (seed as usize % 13));
+            let table = NormalTable::new(&p);
+            for min_len in [0.0, 0.4] {
+                let allowed: Vec<bool> = (0..p.len()).map(|e| p.edge_length(e) >= min_len).collect();
+                let Some(tri) = EdgeTriples::new(&table, p.len(), &allowed) else { continue };
+                tried += 1;
+                let (mut d, mut dd) = (0u64, 0u64);
+                let (mut per_d, mut per_dd) = (vec![0u64; p.len()], vec![0u64; p.len()]);
+                enumerate_four_edges(&tri, &table, false, &mut |g| {
+                    let doubled = g.features.windows(2).any(|w| w[0] == w[1]);
+                    let mut fs = g.features.clone();
+                    fs.dedup();
+                    for f in fs {
+                        let Feature::Edge(e) = f else { unreachable!() };
+                        if doubled {
+                            per_dd[e] += 1;
+                        } else {
+                            per_d[e] += 1;
+                        }
+                    }
+                    if doubled {
+                        dd += 1;
+                    } else {
+                        d += 1;
+                    }
+                    Ok(())
+                })
+                .unwrap();
+                assert_eq!(count_four_edges(&tri, &table), (d, dd), "seed {seed}, min {min_len}");
+                assert_eq!(per_edge_four_edges(&tri), (per_d, per_dd), "seed {seed}, min {min_len}");
+            }
+        }
+        assert!(tried > 40, "{tried}");
+    }
 }

@@ -10,7 +10,8 @@
 //!   ([`super::form_rectilinear`]), counted from class sizes in O(n log n) and enumerated
 //!   in output time;
 //! - four edges of **other parts without antiparallel edges** (up to 640 edges): the edge
-//!   triples ([`super::form_four_edges`]), O(n^3) triple tests and then output time;
+//!   triples ([`super::form_four_edges`]), O(n^3) triple tests and then output time,
+//!   counted in O(n^3) from the pairs their two circuits share;
 //! - **every other type** (every type with a concave vertex, and four edges on the
 //!   remaining parts): the angular walks of [`super::form_walk`], which generate only
 //!   candidates whose normals can positively span the plane, cut prefixes that already
@@ -39,7 +40,7 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 
 use super::combination::NormalTable;
-use super::form_four_edges::{count_four_edges, enumerate_four_edges, EdgeTriples};
+use super::form_four_edges::{count_four_edges, enumerate_four_edges, per_edge_four_edges, EdgeTriples};
 use super::form_rectilinear::{
     count_rectilinear_four_edges, enumerate_rectilinear_four_edges, per_edge_rectilinear_four_edges, RectClasses,
     RectProducts,
@@ -266,8 +267,9 @@ pub fn count_form_polygon_progress(
 
 /// Per combination type, how many of its combinations use each feature (a combination
 /// that uses a feature twice counts once): `counts[type][i]` for edge `e<i>` and
-/// `counts[type][n + i]` for vertex `v<i>`. Four-edge grasps of rectilinear parts come
-/// from the class sizes of the sorted-list products (no grasp visited); every other
+/// `counts[type][n + i]` for vertex `v<i>`. Four-edge grasps come from the class sizes of
+/// the sorted-list products (rectilinear parts) or from the pair counts of the edge
+/// triples (other parts without antiparallel edges), no grasp visited; every other
 /// combination is tallied as the enumeration finds it, without witnesses or records.
 pub fn feature_counts_form_polygon(
     part: &Polygon,
@@ -280,7 +282,7 @@ pub fn feature_counts_form_polygon(
     run(
         part,
         opts,
-        FourEdges::RectApart,
+        FourEdges::Apart,
         None,
         |g| {
             let row = counts.entry(combination_type(&g.features)).or_insert_with(|| vec![0; 2 * n]);
@@ -298,11 +300,21 @@ pub fn feature_counts_form_polygon(
         progress,
     )?;
     if opts.max_fingers >= 4 && opts.fast_routines {
-        if let Some(c) = RectClasses::new(part, &allowed_edges(part, opts.min_edge_length)) {
-            let per = per_edge_rectilinear_four_edges(&c, n);
+        let mut put = |name: &str, per: Vec<u64>| {
             if per.iter().any(|&k| k > 0) {
-                let row = counts.entry("4e".to_string()).or_insert_with(|| vec![0; 2 * n]);
+                let row = counts.entry(name.to_string()).or_insert_with(|| vec![0; 2 * n]);
                 row.iter_mut().zip(per).for_each(|(r, k)| *r += k);
+            }
+        };
+        let allowed = allowed_edges(part, opts.min_edge_length);
+        if let Some(c) = RectClasses::new(part, &allowed) {
+            put("4e", per_edge_rectilinear_four_edges(&c, n));
+        } else {
+            let table = NormalTable::new(part);
+            if let Some(tri) = EdgeTriples::new(&table, n, &allowed) {
+                let (distinct, doubled) = per_edge_four_edges(&tri);
+                put("4e", distinct);
+                put("4e(1x2)", doubled);
             }
         }
     }
