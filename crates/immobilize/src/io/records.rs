@@ -171,6 +171,22 @@ fn num(out: &mut Vec<u8>, x: f64) {
     }
 }
 
+/// [`num`], copying the text of the previous number when it is the same double: the
+/// fingers of a witness often share one parameter.
+fn num_again(out: &mut Vec<u8>, x: f64, prev: &mut Option<(u64, usize, usize)>) {
+    if let Some((bits, a, b)) = *prev {
+        if bits == x.to_bits() {
+            let start = out.len();
+            out.extend_from_within(a..b);
+            *prev = Some((bits, start, out.len()));
+            return;
+        }
+    }
+    let start = out.len();
+    num(out, x);
+    *prev = Some((x.to_bits(), start, out.len()));
+}
+
 fn uint(out: &mut Vec<u8>, mut x: usize) {
     let mut digits = [0u8; 20];
     let mut i = digits.len();
@@ -337,6 +353,7 @@ impl RecordFormat {
                 out.extend_from_slice(b", \"redundant\": ");
                 out.extend_from_slice(boolean(g.redundant));
                 out.extend_from_slice(b", \"witness\": [");
+                let mut prev = None;
                 for (i, f) in g.witness.iter().enumerate() {
                     if i > 0 {
                         out.extend_from_slice(b", ");
@@ -351,7 +368,7 @@ impl RecordFormat {
                             out.extend_from_slice(b"{\"feature\": \"e");
                             uint(out, *edge);
                             out.extend_from_slice(b"\", \"t\": ");
-                            num(out, t.value());
+                            num_again(out, t.value(), &mut prev);
                             if !t.is_double() {
                                 out.extend_from_slice(b", \"t_exact\": \"");
                                 out.extend_from_slice(t.to_fraction_string().as_bytes());
@@ -415,6 +432,7 @@ impl RecordFormat {
                 out.push(b',');
                 out.extend_from_slice(boolean(g.redundant));
                 out.push(b',');
+                let mut prev = None;
                 for (i, f) in g.witness.iter().enumerate() {
                     if i > 0 {
                         out.push(b' ');
@@ -429,7 +447,7 @@ impl RecordFormat {
                             uint(out, *edge);
                             out.push(b':');
                             if t.is_double() {
-                                num(out, t.value());
+                                num_again(out, t.value(), &mut prev);
                             } else {
                                 out.extend_from_slice(t.to_fraction_string().as_bytes());
                             }
@@ -516,6 +534,33 @@ impl<W: Write> RecordWriter<W> {
 #[cfg(test)]
 mod tests {
     use super::num;
+
+    #[test]
+    fn repeated_parameters_are_written_like_the_others() {
+        use crate::enumerate::FormGrasp;
+        use crate::part::{Feature, Finger};
+        let g = FormGrasp {
+            features: vec![Feature::Edge(0), Feature::Edge(2), Feature::Edge(5), Feature::Edge(7)],
+            redundant: false,
+            witness: vec![Finger::edge(0, 0.25), Finger::edge(2, 0.25), Finger::edge(5, 1.0 / 3.0), Finger::edge(7, 0.25)],
+            meet: None,
+            region: None,
+        };
+        let mut jsonl = Vec::new();
+        super::RecordFormat::Jsonl.render(&g, &mut jsonl);
+        assert_eq!(
+            String::from_utf8(jsonl).unwrap(),
+            "{\"kind\": \"form\", \"features\": [\"e0\", \"e2\", \"e5\", \"e7\"], \"fingers\": 4, \"redundant\": false, \
+             \"witness\": [{\"feature\": \"e0\", \"t\": 0.25}, {\"feature\": \"e2\", \"t\": 0.25}, \
+             {\"feature\": \"e5\", \"t\": 0.3333333333333333}, {\"feature\": \"e7\", \"t\": 0.25}]}\n"
+        );
+        let mut csv = Vec::new();
+        super::RecordFormat::Csv.render(&g, &mut csv);
+        assert_eq!(
+            String::from_utf8(csv).unwrap(),
+            "form,e0 e2 e5 e7,4,false,e0:0.25 e2:0.25 e5:0.3333333333333333 e7:0.25\n"
+        );
+    }
 
     /// Rust's `{}` for f64, with `.0` appended where it reads as an integer.
     fn display(x: f64) -> String {
