@@ -66,7 +66,7 @@ def write_only(src: Path, dst: Path) -> float:
     return t
 
 
-def measure_writing(write, tmp: Path, repeats: int = 3) -> tuple[int, float, float, int]:
+def measure_writing(write, tmp: Path, repeats: int = 5) -> tuple[int, float, float, int]:
     """`(records, engine seconds, write-only seconds, bytes)`: medians of `repeats` runs
     of `write(path)` (the engine enumerating, building witnesses and writing the records
     to a new file) and of writing the same bytes without computing them."""
