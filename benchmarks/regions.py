@@ -17,7 +17,8 @@ What it measures (recorded, never asserted):
 - **Time per ranked combination** (full ranking / K).
 - **Patch regions.** ``Polygon.count_regions(eps)`` and ``Polygon.write_regions`` on
   combs (eps = the tooth width) and stars (eps = 1/20 of the part's diameter): time,
-  records, time per record against only writing the lines.
+  records, time per record against only writing the same bytes to a new file (medians
+  of 5, `enumerate_form.measure_writing`).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from enumerate_form import measure_writing  # noqa: E402
 from parts import comb, convex, star  # noqa: E402
 
 
@@ -70,15 +72,7 @@ def patch_row(part, eps: float, write_up_to: int) -> dict:
            "count_seconds": round(t_count, 4)}
     if k <= write_up_to:
         with tempfile.TemporaryDirectory() as d:
-            path = os.path.join(d, "regions.jsonl")
-            n, t_write = timed(lambda: part.write_regions(path, epsilon=eps))
-            size = os.path.getsize(path)
-            with open(path, "rb") as f:
-                lines = f.readlines()
-            t0 = time.perf_counter()
-            with open(os.path.join(d, "copy.jsonl"), "wb") as g:
-                g.writelines(lines)
-            t_only = time.perf_counter() - t0
+            n, t_write, t_only, size = measure_writing(lambda path: part.write_regions(path, epsilon=eps), Path(d))
         row.update({"write_seconds": round(t_write, 4), "bytes_per_record": round(size / max(n, 1), 1),
                     "us_per_record": round(1e6 * t_write / max(n, 1), 3),
                     "write_only_us_per_record": round(1e6 * t_only / max(n, 1), 3)})
