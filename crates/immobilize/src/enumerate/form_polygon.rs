@@ -9,6 +9,9 @@
 //! - four edges of a **rectilinear** part: the sorted-list products of section 3.3.1
 //!   ([`super::form_rectilinear`]), counted from class sizes in O(n log n) and enumerated
 //!   in output time;
+//! - two concave vertices and a concave vertex with two edges of a **rectilinear** part:
+//!   coordinate comparisons and sorted-list products (sections 3.3.3 and 3.3.2,
+//!   [`super::form_rectilinear`]), the triples counted per vertex by binary searches;
 //! - four edges of **other parts without antiparallel edges** (up to 640 edges): the edge
 //!   triples ([`super::form_four_edges`]), O(n^3) triple tests and then output time,
 //!   counted in O(n^3) from the pairs their two circuits share;
@@ -43,7 +46,7 @@ use super::combination::NormalTable;
 use super::form_four_edges::{count_four_edges, enumerate_four_edges, per_edge_four_edges, EdgeTriples};
 use super::form_rectilinear::{
     count_rectilinear_four_edges, enumerate_rectilinear_four_edges, per_edge_rectilinear_four_edges, RectClasses,
-    RectProducts,
+    rectilinear_vertex_pairs, RectModel, RectProducts, RectVertexEdges,
 };
 use super::form_walk::{add_extensions, key, plans, AngularIndex, ExtMap, Found, Hit, ItemTable, KeySet, Walker};
 use crate::part::{Feature, Finger, Polygon};
@@ -537,9 +540,16 @@ fn run_walks(
     let max = opts.max_fingers.min(4);
     let mut admitted = KeySet::default();
     let mut ext = ExtMap::default();
+    // Rectilinear parts: two vertices (3.3.3) and a vertex with two edges (3.3.2) from
+    // coordinate comparisons and sorted-list products instead of walks.
+    let rect_model = RectModel::new(part);
+    let rect_classes = rect_model.as_ref().and_then(|_| RectClasses::new(part, &allowed));
+    let rect_small = rect_model.as_ref().zip(rect_classes.as_ref());
+    let by_rect = |nv: usize, ne: usize| rect_small.is_some() && ((nv, ne) == (2, 0) || (nv, ne) == (1, 2));
     let plan_list: Vec<(usize, usize, usize)> = (2..=max)
         .flat_map(|k| plans(k).iter().map(move |&(nv, ne)| (k, nv, ne)))
         .filter(|&(_, nv, _)| !(nv == 0 && four_edges_elsewhere))
+        .filter(|&(_, nv, ne)| !by_rect(nv, ne))
         .collect();
     let (n, m, tables) = (part.len(), idx.cv.len(), items.is_some());
     let total: u64 = plan_list.iter().map(|&(_, nv, ne)| Walker::plan_firsts(n, m, tables, nv, ne) as u64).sum();
@@ -556,6 +566,39 @@ fn run_walks(
         let mut new_keys: Vec<u128> = Vec::new();
         let mut new_ext: Vec<Hit> = Vec::new();
         let count_only = k == max && tally.is_some();
+        if let Some((model, classes)) = rect_small.filter(|_| k <= 3) {
+            let mut take = |ms: &[Feature]| -> std::io::Result<()> {
+                if k < max {
+                    let mut features = [Feature::Edge(0); 4];
+                    features[..ms.len()].copy_from_slice(ms);
+                    new_keys.push(key(ms));
+                    new_ext.push(Hit { features, len: ms.len() as u8, redundant: false });
+                }
+                emit(FormGrasp { features: ms.to_vec(), redundant: false, witness: Vec::new(), meet: None, region: None })
+            };
+            if k == 2 {
+                let pairs = rectilinear_vertex_pairs(model);
+                match tally.as_mut().filter(|_| count_only) {
+                    Some(t) if !pairs.is_empty() => t("2v".to_string(), pairs.len() as u64),
+                    Some(_) => {}
+                    None => pairs.iter().try_for_each(|f| take(f))?,
+                }
+            } else {
+                let triples = RectVertexEdges::new(classes, model);
+                match tally.as_mut().filter(|_| count_only) {
+                    Some(t) => {
+                        let c = triples.count();
+                        if c > 0 {
+                            t("1v+2e".to_string(), c);
+                        }
+                    }
+                    None => triples.enumerate(&mut |f| {
+                        debug_assert!(model.admits(&f), "{f:?}");
+                        take(&f)
+                    })?,
+                }
+            }
+        }
         for &(_, nv, ne) in plan_list.iter().filter(|p| p.0 == k) {
             let walker = Walker {
                 part,
@@ -773,6 +816,9 @@ mod tests {
             parts.push(random_part(100 + seed, 10 + seed as usize % 6, true));
         }
         parts.push(Polygon::new(vec![[0., 0.], [3., 0.], [3., 1.], [1., 1.], [1., 3.], [0., 3.]]).unwrap());
+        // Rectilinear parts: the sorted-list products and coordinate comparisons.
+        parts.extend((0..12).map(|s| super::super::form_rectilinear::tests::random_rectilinear(s, 3 + s as usize % 5)));
+        parts.push(comb(4));
         for (i, p) in parts.iter().enumerate() {
             for include_redundant in [false, true] {
                 let base = FormOptions { include_redundant, witnesses: false, ..FormOptions::default() };

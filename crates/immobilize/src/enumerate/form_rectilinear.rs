@@ -1,5 +1,8 @@
-//! Four-edge form-closure grasps of a rectilinear polygon as Cartesian products of
-//! sorted lists (thesis section 3.3.1).
+//! Form-closure combinations of a rectilinear polygon from coordinate comparisons:
+//! four-edge grasps as Cartesian products of sorted lists (thesis section 3.3.1), a
+//! concave vertex with two edges as products too (3.3.2, [`RectVertexEdges`]), pairs of
+//! concave vertices (3.3.3, [`rectilinear_vertex_pairs`]), and the decision of any
+//! combination ([`RectModel`]).
 //!
 //! A rectilinear polygon has four normal directions: E (+x), W (-x), N (+y), S (-y).
 //! Four edge fingers can only positively span the plane with one edge of each class,
@@ -44,32 +47,189 @@ impl RectClasses {
         if !part.is_rectilinear() {
             return None;
         }
-        let sigma = part.sigma();
         let mut c = RectClasses { e: vec![], w: vec![], n: vec![], s: vec![] };
         for i in 0..part.len() {
             if !allowed[i] {
                 continue;
             }
-            let (a, b) = part.edge(i);
-            if a[0] == b[0] {
-                // vertical: inward normal sigma (-dy, 0)
-                let span = Span { lo: a[1].min(b[1]), hi: a[1].max(b[1]), edge: i };
-                if sigma * (a[1] - b[1]) > 0.0 {
-                    c.e.push(span)
-                } else {
-                    c.w.push(span)
+            let (class, span) = edge_class(part, i);
+            [&mut c.e, &mut c.w, &mut c.n, &mut c.s][class as usize].push(span);
+        }
+        Some(c)
+    }
+}
+
+/// The class (0 = E, 1 = W, 2 = N, 3 = S) of edge `i` of a rectilinear part and its
+/// open interval along its own direction (y for E and W, x for N and S).
+fn edge_class(part: &Polygon, i: usize) -> (u8, Span) {
+    let sigma = part.sigma();
+    let (a, b) = part.edge(i);
+    if a[0] == b[0] {
+        // vertical: inward normal sigma (-dy, 0)
+        let span = Span { lo: a[1].min(b[1]), hi: a[1].max(b[1]), edge: i };
+        (if sigma * (a[1] - b[1]) > 0.0 { E } else { W }, span)
+    } else {
+        // horizontal: inward normal sigma (0, dx)
+        let span = Span { lo: a[0].min(b[0]), hi: a[0].max(b[0]), edge: i };
+        (if sigma * (b[0] - a[0]) > 0.0 { N } else { S }, span)
+    }
+}
+
+const E: u8 = 0;
+const W: u8 = 1;
+const N: u8 = 2;
+const S: u8 = 3;
+
+/// A concave vertex's contacts: E/W class, y, N/S class, x.
+type VertexContacts = (u8, f64, u8, f64);
+
+/// Form closure of any combination of fingers on a rectilinear part, decided from
+/// coordinate comparisons alone (no wrench arithmetic).
+///
+/// A contact of class E or W is known by its `y`, one of class N or S by its `x`: an
+/// edge finger by the open interval of its edge, a concave-vertex finger by a point
+/// (the vertex gives one contact of each kind). With unit forces the wrenches are
+/// `(1, 0, -y)` (E), `(-1, 0, y)` (W), `(0, 1, x)` (N), `(0, -1, -x)` (S). A plane
+/// `(a, b, c)` with every wrench on its non-negative side has `c != 0` when all four
+/// classes are present; `c = 1` needs `max E <= min W` and `max S <= min N`, `c = -1`
+/// needs `max W <= min E` and `max N <= min S`. So some placement is in form closure
+/// iff every class is present and
+///
+/// `(A or C) and (B or D)` holds for one placement, with A: some E above some W,
+/// B: some W above some E, C: some S right of some N, D: some N right of some S.
+///
+/// E/W placements only touch A and B, N/S placements only C and D, so this is
+/// `AB or CD or (A and D) or (B and C)` with each letter decided on its own and `AB`
+/// (`CD`) decided jointly: two pairs of contacts that share one contact are a chain
+/// `w1 < e < w2` (or `e2 < w < e1`), feasible iff each earlier contact's lower end is
+/// below each later one's upper end (points have equal ends).
+pub struct RectModel {
+    /// Per edge: class, open interval.
+    edges: Vec<(u8, f64, f64)>,
+    /// Per vertex (concave ones only): E/W class, y, N/S class, x.
+    vertices: Vec<Option<VertexContacts>>,
+}
+
+/// Is there one placement of the contacts `c` (class, lower end, upper end; points
+/// have equal ends) with some `p` above some `q` and some `q` above some `p`? Two pairs
+/// that share a contact are a chain `j < x < i` with `i`, `j` of one class and `x` of
+/// the other; two disjoint pairs are independent.
+fn both_orders(c: &[(u8, f64, f64)], p: u8, q: u8) -> bool {
+    let chain = c.iter().enumerate().any(|(i, &(ki, _, hii))| {
+        c.iter().enumerate().any(|(j, &(kj, loj, _))| {
+            i != j && ki == kj && loj < hii && c.iter().any(|&(kx, lox, hix)| kx != ki && loj < hix && lox < hii)
+        })
+    });
+    let above = |i: usize, j: usize| c[i].2 > c[j].1;
+    let of = |k: u8| (0..c.len()).filter(move |&i| c[i].0 == k);
+    chain
+        || of(p).any(|p1| {
+            of(q).any(|q1| above(p1, q1) && of(q).any(|q2| q2 != q1 && of(p).any(|p2| p2 != p1 && above(q2, p2))))
+        })
+}
+
+impl RectModel {
+    /// The model of a rectilinear part, `None` for other parts.
+    pub fn new(part: &Polygon) -> Option<RectModel> {
+        if !part.is_rectilinear() {
+            return None;
+        }
+        let n = part.len();
+        let edges: Vec<(u8, f64, f64)> = (0..n)
+            .map(|i| {
+                let (k, s) = edge_class(part, i);
+                (k, s.lo, s.hi)
+            })
+            .collect();
+        let mut vertices = vec![None; n];
+        for v in part.concave_vertices() {
+            let (before, after) = (edges[(v + n - 1) % n].0, edges[v].0);
+            let ew = if before <= W { before } else { after };
+            let ns = if before >= N { before } else { after };
+            let [x, y] = part.vertex(v);
+            vertices[v] = Some((ew, y, ns, x));
+        }
+        Some(RectModel { edges, vertices })
+    }
+
+    /// The contacts of feature `f`: (class, lower end, upper end), a second one for a
+    /// vertex.
+    #[inline]
+    fn contacts(&self, f: Feature) -> [(u8, f64, f64); 2] {
+        match f {
+            Feature::Edge(e) => [self.edges[e]; 2],
+            Feature::Vertex(v) => {
+                let (kew, y, kns, x) = self.vertices[v].expect("a concave vertex");
+                [(kew, y, y), (kns, x, x)]
+            }
+        }
+    }
+
+    /// Does some placement of one finger per entry of `ms` (a multiset: an edge may
+    /// appear twice) hold the part in form closure?
+    pub fn admits(&self, ms: &[Feature]) -> bool {
+        // Per class: the highest upper end and the lowest lower end.
+        let mut top = [f64::NEG_INFINITY; 4];
+        let mut bottom = [f64::INFINITY; 4];
+        for &f in ms {
+            let cs = self.contacts(f);
+            let len = if matches!(f, Feature::Vertex(_)) { 2 } else { 1 };
+            for &(k, lo, hi) in &cs[..len] {
+                let k = k as usize;
+                if hi > top[k] {
+                    top[k] = hi;
                 }
-            } else {
-                // horizontal: inward normal sigma (0, dx)
-                let span = Span { lo: a[0].min(b[0]), hi: a[0].max(b[0]), edge: i };
-                if sigma * (b[0] - a[0]) > 0.0 {
-                    c.n.push(span)
-                } else {
-                    c.s.push(span)
+                if lo < bottom[k] {
+                    bottom[k] = lo;
                 }
             }
         }
-        Some(c)
+        if top.contains(&f64::NEG_INFINITY) {
+            return false;
+        }
+        let (e, w, n, s) = (E as usize, W as usize, N as usize, S as usize);
+        let a = top[e] > bottom[w];
+        let b = top[w] > bottom[e];
+        let c = top[s] > bottom[n];
+        let d = top[n] > bottom[s];
+        if (a && d) || (b && c) {
+            return true;
+        }
+        (a && b && self.jointly(ms, E, W)) || (c && d && self.jointly(ms, S, N))
+    }
+
+    /// [`both_orders`] on the contacts of classes `p` and `q` of `ms`.
+    fn jointly(&self, ms: &[Feature], p: u8, q: u8) -> bool {
+        let mut c = [(0u8, 0.0, 0.0); 8];
+        let mut len = 0;
+        for &f in ms {
+            for &(k, lo, hi) in &self.contacts(f)[..if matches!(f, Feature::Vertex(_)) { 2 } else { 1 }] {
+                if k == p || k == q {
+                    c[len] = (k, lo, hi);
+                    len += 1;
+                }
+            }
+        }
+        len >= 3 && both_orders(&c[..len], p, q)
+    }
+
+    /// Does a proper sub-multiset of the sorted multiset `ms` admit form closure?
+    /// (Admission is monotone: the sub-multisets one finger short decide it.)
+    pub fn redundant(&self, ms: &[Feature]) -> bool {
+        let mut sub = [Feature::Edge(0); 4];
+        (0..ms.len()).any(|i| {
+            if i > 0 && ms[i - 1] == ms[i] {
+                return false;
+            }
+            let mut l = 0;
+            for (j, &f) in ms.iter().enumerate() {
+                if j != i {
+                    sub[l] = f;
+                    l += 1;
+                }
+            }
+            l >= 2 && self.admits(&sub[..l])
+        })
     }
 }
 
@@ -218,4 +378,304 @@ pub fn enumerate_rectilinear_four_edges(
         }
     }
     Ok(())
+}
+
+/// The sorted endpoints of one class of edges: how many lie below, straddle or lie
+/// above a coordinate, by binary search.
+struct Endpoints {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl Endpoints {
+    fn new(spans: &[Span]) -> Endpoints {
+        let mut lo: Vec<f64> = spans.iter().map(|s| s.lo).collect();
+        let mut hi: Vec<f64> = spans.iter().map(|s| s.hi).collect();
+        lo.sort_by(f64::total_cmp);
+        hi.sort_by(f64::total_cmp);
+        Endpoints { lo, hi }
+    }
+
+    /// (straddling `t`: `lo < t < hi`, entirely below: `hi <= t`, entirely above: `lo >= t`).
+    fn split(&self, t: f64) -> (u64, u64, u64) {
+        let below = self.hi.partition_point(|&h| h <= t) as u64;
+        let above = (self.lo.len() - self.lo.partition_point(|&l| l < t)) as u64;
+        (self.lo.len() as u64 - below - above, below, above)
+    }
+}
+
+/// Where an edge's open interval lies against a coordinate `t`.
+fn side(s: &Span, t: f64) -> usize {
+    if s.hi <= t {
+        1
+    } else if s.lo >= t {
+        2
+    } else {
+        0
+    }
+}
+
+/// One concave vertex with two edges (thesis section 3.3.2), as products of the edges
+/// of the two missing classes split by where they lie against the vertex.
+///
+/// A vertex with an E (W) contact at `y` and an N (S) contact at `x` needs one edge of
+/// each missing class; with one contact of each class the joint orders cannot occur, so
+/// the triple is in form closure iff `(A and D) or (B and C)` (see [`RectModel`]). Split
+/// the E/W partners by `y` into straddling, below and above, and the N/S partners by `x`
+/// likewise: a straddling partner gives both A and B. For an E contact, A holds for
+/// partners straddling or below, B for those straddling or above (W contact: swapped);
+/// for an N contact, C holds for straddling or above, D for straddling or below (S
+/// contact: swapped). So the triples are `straddling x all`, `A only x D` and
+/// `B only x C`: counted per vertex by binary searches, listed in output time plus one
+/// pass over the partners of each vertex that has any. Every comparison is between
+/// input coordinates, and none of these triples has a proper sub-multiset in form
+/// closure (two features give at most three classes).
+pub struct RectVertexEdges<'a> {
+    classes: [&'a [Span]; 4],
+    ends: [Endpoints; 4],
+    vertices: Vec<(usize, VertexContacts)>,
+}
+
+impl<'a> RectVertexEdges<'a> {
+    pub fn new(c: &'a RectClasses, m: &RectModel) -> RectVertexEdges<'a> {
+        let classes = [&c.e[..], &c.w[..], &c.n[..], &c.s[..]];
+        let ends = classes.map(Endpoints::new);
+        let vertices = m.vertices.iter().enumerate().filter_map(|(v, x)| x.map(|x| (v, x))).collect();
+        RectVertexEdges { classes, ends, vertices }
+    }
+
+    /// Per vertex: the partner classes and the (A only, B only, C, D) roles of the sides
+    /// (straddling 0, below 1, above 2).
+    fn roles(ew: u8, ns: u8) -> (usize, usize, [usize; 2], [usize; 2]) {
+        // A-only side, B-only side of the E/W partner; C and D sides of the N/S partner.
+        let (a_only, b_only) = if ew == E { (1, 2) } else { (2, 1) };
+        let (c, d) = if ns == N { (2, 1) } else { (1, 2) };
+        ((1 - ew) as usize, (5 - ns) as usize, [a_only, b_only], [c, d])
+    }
+
+    /// Number of triples.
+    pub fn count(&self) -> u64 {
+        self.vertices
+            .iter()
+            .map(|&(_, (ew, y, ns, x))| {
+                let (pe, pn, [a_only, b_only], [c, d]) = Self::roles(ew, ns);
+                let e = self.ends[pe].split(y);
+                let n = self.ends[pn].split(x);
+                let (e, n) = ([e.0, e.1, e.2], [n.0, n.1, n.2]);
+                let all: u64 = n.iter().sum();
+                e[0] * all + e[a_only] * (n[0] + n[d]) + e[b_only] * (n[0] + n[c])
+            })
+            .sum()
+    }
+
+    /// Emits every triple (sorted features), vertex by vertex in index order.
+    pub fn enumerate(&self, emit: &mut dyn FnMut([Feature; 3]) -> std::io::Result<()>) -> std::io::Result<()> {
+        for &(v, (ew, y, ns, x)) in &self.vertices {
+            let (pe, pn, [a_only, b_only], [c, d]) = Self::roles(ew, ns);
+            let mut es: [Vec<usize>; 3] = Default::default();
+            let mut ns_: [Vec<usize>; 3] = Default::default();
+            if self.classes[pe].is_empty() || self.classes[pn].is_empty() {
+                continue;
+            }
+            for s in self.classes[pe] {
+                es[side(s, y)].push(s.edge);
+            }
+            for s in self.classes[pn] {
+                ns_[side(s, x)].push(s.edge);
+            }
+            let blocks: [(&[usize], [usize; 3]); 3] =
+                [(&es[0], [0, 1, 2]), (&es[a_only], [0, d, 3]), (&es[b_only], [0, c, 3])];
+            for (left, sides) in blocks {
+                for &e in left {
+                    for &side in sides.iter().filter(|&&k| k < 3) {
+                        for &n in &ns_[side] {
+                            let mut f = [Feature::Edge(e), Feature::Edge(n), Feature::Vertex(v)];
+                            f.sort();
+                            emit(f)?;
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Two concave vertices (thesis section 3.3.3): with one contact per class, the pair is
+/// in form closure iff `(A and D) or (B and C)`: an EN and a WS vertex, one strictly
+/// above and right of the other, or an ES and a WN vertex, one strictly above and left
+/// of the other. Every pair of complementary vertices is compared (O(m^2) comparisons),
+/// in index order.
+pub fn rectilinear_vertex_pairs(m: &RectModel) -> Vec<[Feature; 2]> {
+    let vs: Vec<(usize, VertexContacts)> = m.vertices.iter().enumerate().filter_map(|(v, x)| x.map(|x| (v, x))).collect();
+    let mut out = Vec::new();
+    for (i, &(v1, (ew1, _, ns1, _))) in vs.iter().enumerate() {
+        for &(v2, (ew2, _, ns2, _)) in &vs[i + 1..] {
+            if ew1 != ew2 && ns1 != ns2 {
+                let f = [Feature::Vertex(v1), Feature::Vertex(v2)];
+                if m.admits(&f) {
+                    out.push(f);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// A random x-monotone rectilinear polygon on a small integer grid (ties, collinear
+    /// runs and thin slits are common), transposed or mirrored by `seed`.
+    pub(crate) fn random_rectilinear(seed: u64, columns: usize) -> Polygon {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        loop {
+            let mut xs = vec![0i32];
+            for _ in 0..columns {
+                xs.push(xs.last().unwrap() + rng.gen_range(1..3));
+            }
+            let cols: Vec<(i32, i32)> = (0..columns)
+                .map(|_| {
+                    let b = rng.gen_range(0..4);
+                    (b, b + rng.gen_range(1..5))
+                })
+                .collect();
+            if cols.windows(2).any(|w| w[0].0 >= w[1].1 || w[1].0 >= w[0].1) {
+                continue;
+            }
+            let mut v: Vec<[f64; 2]> = Vec::new();
+            for (i, &(b, _)) in cols.iter().enumerate() {
+                v.push([xs[i] as f64, b as f64]);
+                v.push([xs[i + 1] as f64, b as f64]);
+            }
+            for (i, &(_, t)) in cols.iter().enumerate().rev() {
+                v.push([xs[i + 1] as f64, t as f64]);
+                v.push([xs[i] as f64, t as f64]);
+            }
+            v.dedup();
+            if v.first() == v.last() {
+                v.pop();
+            }
+            if seed % 3 == 1 {
+                v.iter_mut().for_each(|p| p.swap(0, 1));
+            } else if seed % 3 == 2 {
+                v.iter_mut().for_each(|p| p[0] = -p[0]);
+            }
+            if let Ok(p) = Polygon::new(v) {
+                return p;
+            }
+        }
+    }
+
+    fn multisets(pool: &[Feature], k: usize, from: usize, cur: &mut Vec<Feature>, out: &mut Vec<Vec<Feature>>) {
+        if cur.len() == k {
+            out.push(cur.clone());
+            return;
+        }
+        for i in from..pool.len() {
+            if i > from && pool[i] == pool[i - 1] {
+                continue;
+            }
+            cur.push(pool[i]);
+            multisets(pool, k, i + 1, cur, out);
+            cur.pop();
+        }
+    }
+
+    /// The coordinate-comparison decision equals the exact circuit test of the wrench
+    /// sets on every multiset of up to four fingers (edges twice, concave vertices once)
+    /// of random rectilinear parts and a comb, redundancy included.
+    #[test]
+    fn model_decides_like_the_circuit_test() {
+        let mut parts: Vec<Polygon> = (0..60).map(|s| random_rectilinear(s, 3 + s as usize % 6)).collect();
+        let comb = vec![[0., 0.], [5., 0.], [5., 3.], [4., 3.], [4., 1.], [3., 1.], [3., 3.], [2., 3.], [2., 1.], [1., 1.], [1., 3.], [0., 3.]];
+        parts.push(Polygon::new(comb.clone()).unwrap());
+        parts.push(Polygon::new(comb.into_iter().rev().collect()).unwrap());
+        let mut kinds = [0u64; 2];
+        for (i, part) in parts.iter().enumerate() {
+            let model = RectModel::new(part).expect("rectilinear");
+            let table = NormalTable::new(part);
+            let mut pool: Vec<Feature> = (0..part.len()).flat_map(|e| [Feature::Edge(e), Feature::Edge(e)]).collect();
+            pool.extend(part.concave_vertices().into_iter().map(Feature::Vertex));
+            for k in 2..=4 {
+                let mut all = Vec::new();
+                multisets(&pool, k, 0, &mut Vec::new(), &mut all);
+                for ms in &all {
+                    let want = table.admits(ms);
+                    assert_eq!(model.admits(ms), want, "part {i}: {ms:?}");
+                    kinds[want as usize] += 1;
+                    if want {
+                        let mut subs = Vec::new();
+                        for j in 2..k {
+                            multisets(ms, j, 0, &mut Vec::new(), &mut subs);
+                        }
+                        let red = subs.iter().any(|s| table.admits(s));
+                        assert_eq!(model.redundant(ms), red, "part {i}: {ms:?} redundancy");
+                    }
+                }
+            }
+        }
+        assert!(kinds[0] > 1000 && kinds[1] > 1000, "{kinds:?}");
+    }
+}
+
+#[cfg(test)]
+mod routine_tests {
+    use super::tests::random_rectilinear;
+    use super::*;
+    use crate::enumerate::form_polygon::{count_form_polygon, FormOptions};
+
+    /// Sections 3.3.2 and 3.3.3 against every candidate decided by the circuit test:
+    /// the same triples and pairs, and counts from the sorted lists equal to the listing;
+    /// the counts of the whole run with two and three fingers equal the candidate loop's.
+    #[test]
+    fn vertex_routines_equal_the_candidates() {
+        let mut seen = [0usize; 2];
+        for seed in 0..40 {
+            let part = random_rectilinear(1000 + seed, 3 + seed as usize % 7);
+            let allowed: Vec<bool> = (0..part.len()).map(|e| seed % 4 != 3 || e % 3 != 0).collect();
+            let model = RectModel::new(&part).unwrap();
+            let classes = RectClasses::new(&part, &allowed).unwrap();
+            let table = NormalTable::new(&part);
+            let cv = part.concave_vertices();
+            let mut want = Vec::new();
+            for &v in &cv {
+                for e1 in (0..part.len()).filter(|&e| allowed[e]) {
+                    for e2 in (e1 + 1..part.len()).filter(|&e| allowed[e]) {
+                        let f = [Feature::Edge(e1), Feature::Edge(e2), Feature::Vertex(v)];
+                        if table.admits(&f) {
+                            want.push(f);
+                        }
+                    }
+                }
+            }
+            let routine = RectVertexEdges::new(&classes, &model);
+            let mut got = Vec::new();
+            routine.enumerate(&mut |f| Ok(got.push(f))).unwrap();
+            assert_eq!(routine.count(), got.len() as u64, "seed {seed}");
+            got.sort();
+            want.sort();
+            assert_eq!(got, want, "seed {seed}");
+            let mut pairs = Vec::new();
+            for (i, &a) in cv.iter().enumerate() {
+                for &b in &cv[i + 1..] {
+                    let f = [Feature::Vertex(a), Feature::Vertex(b)];
+                    if table.admits(&f) {
+                        pairs.push(f);
+                    }
+                }
+            }
+            assert_eq!(rectilinear_vertex_pairs(&model), pairs, "seed {seed}");
+            seen[0] += want.len();
+            seen[1] += pairs.len();
+            for max_fingers in [2, 3] {
+                let fast = FormOptions { max_fingers, witnesses: false, ..FormOptions::default() };
+                let looped = FormOptions { fast_routines: false, ..fast };
+                assert_eq!(count_form_polygon(&part, fast), count_form_polygon(&part, looped), "seed {seed}");
+            }
+        }
+        assert!(seen[0] > 200 && seen[1] > 10, "{seen:?}");
+    }
 }
