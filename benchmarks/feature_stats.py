@@ -24,15 +24,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from parts import comb, convex, star  # noqa: E402
+from parts import comb, convex, star, timed  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-
-
-def timed(fn):
-    t0 = time.perf_counter()
-    out = fn()
-    return out, time.perf_counter() - t0
 
 
 def main() -> None:

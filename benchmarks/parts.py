@@ -1,6 +1,8 @@
-"""Benchmark parts, shared by the benchmark scripts."""
+"""Benchmark parts and timing, shared by the benchmark scripts."""
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 
@@ -31,3 +33,28 @@ def convex(n: int, seed: int = 2) -> Polygon:
     rng = np.random.default_rng(seed)
     ang = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
     return Polygon(np.c_[1.5 * np.cos(ang), np.sin(ang)])
+
+
+def staircase(steps: int, seed: int = 3) -> Polygon:
+    """A random rectilinear staircase-sided part: concave vertices of all four kinds."""
+    rng = np.random.default_rng(seed)
+    xs = np.cumsum(rng.integers(1, 4, steps + 1)).astype(float)
+    low = rng.integers(0, 6, steps).astype(float)
+    high = low + rng.integers(6, 12, steps)
+    v = []
+    for i in range(steps):
+        v += [(xs[i], low[i]), (xs[i + 1], low[i])]
+    for i in reversed(range(steps)):
+        v += [(xs[i + 1], high[i]), (xs[i], high[i])]
+    out = [v[0]]
+    for p in v[1:]:
+        if p != out[-1]:
+            out.append(p)
+    return Polygon(np.array(out))
+
+
+def timed(fn):
+    """`(fn(), seconds)`."""
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0

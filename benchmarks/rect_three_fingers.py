@@ -20,41 +20,12 @@ import os
 import platform
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from parts import comb  # noqa: E402
-
-from immobilize import Polygon  # noqa: E402
+from parts import comb, staircase, timed  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-
-
-def staircase(steps: int, seed: int = 3) -> Polygon:
-    """A random rectilinear staircase-sided part: concave vertices of all four kinds."""
-    rng = np.random.default_rng(seed)
-    xs = np.cumsum(rng.integers(1, 4, steps + 1)).astype(float)
-    low = rng.integers(0, 6, steps).astype(float)
-    high = low + rng.integers(6, 12, steps)
-    v = []
-    for i in range(steps):
-        v += [(xs[i], low[i]), (xs[i + 1], low[i])]
-    for i in reversed(range(steps)):
-        v += [(xs[i + 1], high[i]), (xs[i], high[i])]
-    out = [v[0]]
-    for p in v[1:]:
-        if p != out[-1]:
-            out.append(p)
-    return Polygon(np.array(out))
-
-
-def timed(fn):
-    t0 = time.perf_counter()
-    out = fn()
-    return out, time.perf_counter() - t0
 
 
 def main() -> None:

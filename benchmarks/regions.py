@@ -29,20 +29,13 @@ import os
 import platform
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from enumerate_form import measure_writing  # noqa: E402
-from parts import comb, convex, star  # noqa: E402
-
-
-def timed(fn):
-    t0 = time.perf_counter()
-    out = fn()
-    return out, time.perf_counter() - t0
+from parts import comb, convex, star, timed  # noqa: E402
 
 
 def rank_row(part, full_up_to: int) -> dict:
