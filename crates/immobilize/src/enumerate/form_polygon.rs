@@ -525,7 +525,8 @@ fn run_walks(
     let allowed = allowed_edges(part, opts.min_edge_length);
     // Rectilinear parts: four-edge grasps come from the sorted-list products.
     let four = opts.max_fingers >= 4;
-    let rect = if four { RectClasses::new(part, &allowed) } else { None };
+    let rect_classes = RectClasses::new(part, &allowed);
+    let rect = rect_classes.as_ref().filter(|_| four);
     // Other parts without antiparallel edges: four-edge grasps from the edge triples
     // (not built when only counting: the caller counts them separately).
     let counting = four_edges == FourEdges::Apart;
@@ -543,7 +544,6 @@ fn run_walks(
     // Rectilinear parts: two vertices (3.3.3) and a vertex with two edges (3.3.2) from
     // coordinate comparisons and sorted-list products instead of walks.
     let rect_model = RectModel::new(part);
-    let rect_classes = rect_model.as_ref().and_then(|_| RectClasses::new(part, &allowed));
     let rect_small = rect_model.as_ref().zip(rect_classes.as_ref());
     let by_rect = |nv: usize, ne: usize| rect_small.is_some() && ((nv, ne) == (2, 0) || (nv, ne) == (1, 2));
     let plan_list: Vec<(usize, usize, usize)> = (2..=max)
@@ -556,7 +556,7 @@ fn run_walks(
     let mut done = 0u64;
     for k in 2..=max {
         if k == 4 && !counting {
-            if let Some(c) = rect.as_ref().filter(|_| four_edges == FourEdges::Emit) {
+            if let Some(c) = rect.filter(|_| four_edges == FourEdges::Emit) {
                 enumerate_rectilinear_four_edges(c, table, false, &mut emit)?;
             }
             if let Some(t) = &triples {
