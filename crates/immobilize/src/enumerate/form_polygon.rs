@@ -579,8 +579,11 @@ fn run_walks(
             if k == 2 {
                 let pairs = rectilinear_vertex_pairs(model);
                 match tally.as_mut().filter(|_| count_only) {
-                    Some(t) if !pairs.is_empty() => t("2v".to_string(), pairs.len() as u64),
-                    Some(_) => {}
+                    Some(t) => {
+                        if !pairs.is_empty() {
+                            t("2v".to_string(), pairs.len() as u64);
+                        }
+                    }
                     None => pairs.iter().try_for_each(|f| take(f))?,
                 }
             } else {

@@ -152,17 +152,22 @@ impl RectModel {
         Some(RectModel { edges, vertices })
     }
 
-    /// The contacts of feature `f`: (class, lower end, upper end), a second one for a
-    /// vertex.
+    /// The contacts of feature `f` (class, lower end, upper end) and how many there are:
+    /// one for an edge, two for a vertex.
     #[inline]
-    fn contacts(&self, f: Feature) -> [(u8, f64, f64); 2] {
+    fn contacts(&self, f: Feature) -> ([(u8, f64, f64); 2], usize) {
         match f {
-            Feature::Edge(e) => [self.edges[e]; 2],
+            Feature::Edge(e) => ([self.edges[e]; 2], 1),
             Feature::Vertex(v) => {
                 let (kew, y, kns, x) = self.vertices[v].expect("a concave vertex");
-                [(kew, y, y), (kns, x, x)]
+                ([(kew, y, y), (kns, x, x)], 2)
             }
         }
+    }
+
+    /// The concave vertices with their contacts, in index order.
+    fn concave(&self) -> Vec<(usize, VertexContacts)> {
+        self.vertices.iter().enumerate().filter_map(|(v, x)| x.map(|x| (v, x))).collect()
     }
 
     /// Does some placement of one finger per entry of `ms` (a multiset: an edge may
@@ -172,8 +177,7 @@ impl RectModel {
         let mut top = [f64::NEG_INFINITY; 4];
         let mut bottom = [f64::INFINITY; 4];
         for &f in ms {
-            let cs = self.contacts(f);
-            let len = if matches!(f, Feature::Vertex(_)) { 2 } else { 1 };
+            let (cs, len) = self.contacts(f);
             for &(k, lo, hi) in &cs[..len] {
                 let k = k as usize;
                 if hi > top[k] {
@@ -203,7 +207,8 @@ impl RectModel {
         let mut c = [(0u8, 0.0, 0.0); 8];
         let mut len = 0;
         for &f in ms {
-            for &(k, lo, hi) in &self.contacts(f)[..if matches!(f, Feature::Vertex(_)) { 2 } else { 1 }] {
+            let (cs, l) = self.contacts(f);
+            for &(k, lo, hi) in &cs[..l] {
                 if k == p || k == q {
                     c[len] = (k, lo, hi);
                     len += 1;
@@ -211,25 +216,6 @@ impl RectModel {
             }
         }
         len >= 3 && both_orders(&c[..len], p, q)
-    }
-
-    /// Does a proper sub-multiset of the sorted multiset `ms` admit form closure?
-    /// (Admission is monotone: the sub-multisets one finger short decide it.)
-    pub fn redundant(&self, ms: &[Feature]) -> bool {
-        let mut sub = [Feature::Edge(0); 4];
-        (0..ms.len()).any(|i| {
-            if i > 0 && ms[i - 1] == ms[i] {
-                return false;
-            }
-            let mut l = 0;
-            for (j, &f) in ms.iter().enumerate() {
-                if j != i {
-                    sub[l] = f;
-                    l += 1;
-                }
-            }
-            l >= 2 && self.admits(&sub[..l])
-        })
     }
 }
 
@@ -261,17 +247,8 @@ pub fn count_rectilinear_four_edges(c: &RectClasses) -> u64 {
 
 /// Per `p` of `ps`: `(both, q below p, p below q)` over the `q` of `qs`.
 fn per_edge_classes(ps: &[Span], qs: &[Span]) -> Vec<(u64, u64, u64)> {
-    let mut his: Vec<f64> = qs.iter().map(|q| q.hi).collect();
-    let mut los: Vec<f64> = qs.iter().map(|q| q.lo).collect();
-    his.sort_by(f64::total_cmp);
-    los.sort_by(f64::total_cmp);
-    ps.iter()
-        .map(|p| {
-            let below = his.partition_point(|&h| h <= p.lo) as u64;
-            let above = (los.len() - los.partition_point(|&l| l < p.hi)) as u64;
-            (qs.len() as u64 - below - above, below, above)
-        })
-        .collect()
+    let ends = Endpoints::new(qs);
+    ps.iter().map(|p| ends.split(p.lo, p.hi)).collect()
 }
 
 /// Per edge (indexed by edge), the number of four-edge form-closure grasps that use it,
@@ -396,10 +373,11 @@ impl Endpoints {
         Endpoints { lo, hi }
     }
 
-    /// (straddling `t`: `lo < t < hi`, entirely below: `hi <= t`, entirely above: `lo >= t`).
-    fn split(&self, t: f64) -> (u64, u64, u64) {
-        let below = self.hi.partition_point(|&h| h <= t) as u64;
-        let above = (self.lo.len() - self.lo.partition_point(|&l| l < t)) as u64;
+    /// Against the range `[lo, hi]` (a point when equal): (overlapping it, entirely
+    /// below: `hi' <= lo`, entirely above: `lo' >= hi`).
+    fn split(&self, lo: f64, hi: f64) -> (u64, u64, u64) {
+        let below = self.hi.partition_point(|&h| h <= lo) as u64;
+        let above = (self.lo.len() - self.lo.partition_point(|&l| l < hi)) as u64;
         (self.lo.len() as u64 - below - above, below, above)
     }
 }
@@ -440,8 +418,7 @@ impl<'a> RectVertexEdges<'a> {
     pub fn new(c: &'a RectClasses, m: &RectModel) -> RectVertexEdges<'a> {
         let classes = [&c.e[..], &c.w[..], &c.n[..], &c.s[..]];
         let ends = classes.map(Endpoints::new);
-        let vertices = m.vertices.iter().enumerate().filter_map(|(v, x)| x.map(|x| (v, x))).collect();
-        RectVertexEdges { classes, ends, vertices }
+        RectVertexEdges { classes, ends, vertices: m.concave() }
     }
 
     /// Per vertex: the partner classes and the (A only, B only, C, D) roles of the sides
@@ -459,8 +436,8 @@ impl<'a> RectVertexEdges<'a> {
             .iter()
             .map(|&(_, (ew, y, ns, x))| {
                 let (pe, pn, [a_only, b_only], [c, d]) = Self::roles(ew, ns);
-                let e = self.ends[pe].split(y);
-                let n = self.ends[pn].split(x);
+                let e = self.ends[pe].split(y, y);
+                let n = self.ends[pn].split(x, x);
                 let (e, n) = ([e.0, e.1, e.2], [n.0, n.1, n.2]);
                 let all: u64 = n.iter().sum();
                 e[0] * all + e[a_only] * (n[0] + n[d]) + e[b_only] * (n[0] + n[c])
@@ -507,7 +484,7 @@ impl<'a> RectVertexEdges<'a> {
 /// of the other. Every pair of complementary vertices is compared (O(m^2) comparisons),
 /// in index order.
 pub fn rectilinear_vertex_pairs(m: &RectModel) -> Vec<[Feature; 2]> {
-    let vs: Vec<(usize, VertexContacts)> = m.vertices.iter().enumerate().filter_map(|(v, x)| x.map(|x| (v, x))).collect();
+    let vs = m.concave();
     let mut out = Vec::new();
     for (i, &(v1, (ew1, _, ns1, _))) in vs.iter().enumerate() {
         for &(v2, (ew2, _, ns2, _)) in &vs[i + 1..] {
@@ -586,7 +563,7 @@ pub(crate) mod tests {
 
     /// The coordinate-comparison decision equals the exact circuit test of the wrench
     /// sets on every multiset of up to four fingers (edges twice, concave vertices once)
-    /// of random rectilinear parts and a comb, redundancy included.
+    /// of random rectilinear parts and a comb.
     #[test]
     fn model_decides_like_the_circuit_test() {
         let mut parts: Vec<Polygon> = (0..60).map(|s| random_rectilinear(s, 3 + s as usize % 6)).collect();
@@ -606,14 +583,6 @@ pub(crate) mod tests {
                     let want = table.admits(ms);
                     assert_eq!(model.admits(ms), want, "part {i}: {ms:?}");
                     kinds[want as usize] += 1;
-                    if want {
-                        let mut subs = Vec::new();
-                        for j in 2..k {
-                            multisets(ms, j, 0, &mut Vec::new(), &mut subs);
-                        }
-                        let red = subs.iter().any(|s| table.admits(s));
-                        assert_eq!(model.redundant(ms), red, "part {i}: {ms:?} redundancy");
-                    }
                 }
             }
         }
