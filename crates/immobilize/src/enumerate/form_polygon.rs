@@ -46,7 +46,7 @@ use super::combination::NormalTable;
 use super::form_four_edges::{count_four_edges, enumerate_four_edges, per_edge_four_edges, EdgeTriples};
 use super::form_rectilinear::{
     count_rectilinear_four_edges, enumerate_rectilinear_four_edges, per_edge_rectilinear_four_edges, RectClasses,
-    rectilinear_vertex_pairs, RectModel, RectProducts, RectVertexEdges,
+    rectilinear_vertex_pairs, RectModel, RectProducts, RectVertexEdges, RectVertexPairEdges,
 };
 use super::form_walk::{add_extensions, key, plans, AngularIndex, ExtMap, Found, Hit, ItemTable, KeySet, Walker};
 use crate::part::{Feature, Finger, Polygon};
@@ -545,7 +545,7 @@ fn run_walks(
     // coordinate comparisons and sorted-list products instead of walks.
     let rect_model = RectModel::new(part);
     let rect_small = rect_model.as_ref().zip(rect_classes.as_ref());
-    let by_rect = |nv: usize, ne: usize| rect_small.is_some() && ((nv, ne) == (2, 0) || (nv, ne) == (1, 2));
+    let by_rect = |nv: usize, ne: usize| rect_small.is_some() && matches!((nv, ne), (2, 0) | (1, 2) | (2, 1));
     let plan_list: Vec<(usize, usize, usize)> = (2..=max)
         .flat_map(|k| plans(k).iter().map(move |&(nv, ne)| (k, nv, ne)))
         .filter(|&(_, nv, _)| !(nv == 0 && four_edges_elsewhere))
@@ -567,14 +567,14 @@ fn run_walks(
         let mut new_ext: Vec<Hit> = Vec::new();
         let count_only = k == max && tally.is_some();
         if let Some((model, classes)) = rect_small.filter(|_| k <= 3) {
-            let mut take = |ms: &[Feature]| -> std::io::Result<()> {
-                if k < max {
+            let mut take = |ms: &[Feature], redundant: bool| -> std::io::Result<()> {
+                if k < max && !redundant {
                     let mut features = [Feature::Edge(0); 4];
                     features[..ms.len()].copy_from_slice(ms);
                     new_keys.push(key(ms));
                     new_ext.push(Hit { features, len: ms.len() as u8, redundant: false });
                 }
-                emit(FormGrasp { features: ms.to_vec(), redundant: false, witness: Vec::new(), meet: None, region: None })
+                emit(FormGrasp { features: ms.to_vec(), redundant, witness: Vec::new(), meet: None, region: None })
             };
             if k == 2 {
                 let pairs = rectilinear_vertex_pairs(model);
@@ -584,7 +584,7 @@ fn run_walks(
                             t("2v".to_string(), pairs.len() as u64);
                         }
                     }
-                    None => pairs.iter().try_for_each(|f| take(f))?,
+                    None => pairs.iter().try_for_each(|f| take(f, false))?,
                 }
             } else {
                 let triples = RectVertexEdges::new(classes, model);
@@ -597,7 +597,20 @@ fn run_walks(
                     }
                     None => triples.enumerate(&mut |f| {
                         debug_assert!(model.admits(&f), "{f:?}");
-                        take(&f)
+                        take(&f, false)
+                    })?,
+                }
+                let triples = RectVertexPairEdges::new(classes, model, opts.include_redundant);
+                match tally.as_mut().filter(|_| count_only) {
+                    Some(t) => {
+                        let c = triples.count();
+                        if c > 0 {
+                            t("2v+1e".to_string(), c);
+                        }
+                    }
+                    None => triples.enumerate(&mut |f, redundant| {
+                        debug_assert!(model.admits(&f), "{f:?}");
+                        take(&f, redundant)
                     })?,
                 }
             }

@@ -173,50 +173,54 @@ impl RectModel {
     /// Does some placement of one finger per entry of `ms` (a multiset: an edge may
     /// appear twice) hold the part in form closure?
     pub fn admits(&self, ms: &[Feature]) -> bool {
-        // Per class: the highest upper end and the lowest lower end.
-        let mut top = [f64::NEG_INFINITY; 4];
-        let mut bottom = [f64::INFINITY; 4];
-        for &f in ms {
-            let (cs, len) = self.contacts(f);
-            for &(k, lo, hi) in &cs[..len] {
-                let k = k as usize;
-                if hi > top[k] {
-                    top[k] = hi;
-                }
-                if lo < bottom[k] {
-                    bottom[k] = lo;
-                }
-            }
-        }
-        if top.contains(&f64::NEG_INFINITY) {
-            return false;
-        }
-        let (e, w, n, s) = (E as usize, W as usize, N as usize, S as usize);
-        let a = top[e] > bottom[w];
-        let b = top[w] > bottom[e];
-        let c = top[s] > bottom[n];
-        let d = top[n] > bottom[s];
-        if (a && d) || (b && c) {
-            return true;
-        }
-        (a && b && self.jointly(ms, E, W)) || (c && d && self.jointly(ms, S, N))
-    }
-
-    /// [`both_orders`] on the contacts of classes `p` and `q` of `ms`.
-    fn jointly(&self, ms: &[Feature], p: u8, q: u8) -> bool {
         let mut c = [(0u8, 0.0, 0.0); 8];
         let mut len = 0;
         for &f in ms {
             let (cs, l) = self.contacts(f);
-            for &(k, lo, hi) in &cs[..l] {
-                if k == p || k == q {
-                    c[len] = (k, lo, hi);
-                    len += 1;
-                }
-            }
+            c[len..len + l].copy_from_slice(&cs[..l]);
+            len += l;
         }
-        len >= 3 && both_orders(&c[..len], p, q)
+        decide(&c[..len])
     }
+}
+
+/// The decision of [`RectModel`] on contacts (class, lower end, upper end; a point has
+/// equal ends, an open interval may reach `-inf` or `inf`): is there one placement of
+/// every contact in its interval that holds the part in form closure?
+fn decide(c: &[(u8, f64, f64)]) -> bool {
+    // Per class: the highest upper end and the lowest lower end.
+    let mut top = [f64::NEG_INFINITY; 4];
+    let mut bottom = [f64::INFINITY; 4];
+    let mut present = [false; 4];
+    for &(k, lo, hi) in c {
+        let k = k as usize;
+        present[k] = true;
+        top[k] = top[k].max(hi);
+        bottom[k] = bottom[k].min(lo);
+    }
+    if present.contains(&false) {
+        return false;
+    }
+    let (e, w, n, s) = (E as usize, W as usize, N as usize, S as usize);
+    let a = top[e] > bottom[w];
+    let b = top[w] > bottom[e];
+    let cc = top[s] > bottom[n];
+    let d = top[n] > bottom[s];
+    if (a && d) || (b && cc) {
+        return true;
+    }
+    (a && b && jointly(c, E, W)) || (cc && d && jointly(c, S, N))
+}
+
+/// [`both_orders`] on the contacts of classes `p` and `q`.
+fn jointly(all: &[(u8, f64, f64)], p: u8, q: u8) -> bool {
+    let mut c = [(0u8, 0.0, 0.0); 8];
+    let mut len = 0;
+    for &x in all.iter().filter(|x| x.0 == p || x.0 == q) {
+        c[len] = x;
+        len += 1;
+    }
+    len >= 3 && both_orders(&c[..len], p, q)
 }
 
 /// `#{(p, q) : q.hi <= p.lo}` for all p in `ps`, q in `qs` ("q entirely below p").
@@ -499,6 +503,224 @@ pub fn rectilinear_vertex_pairs(m: &RectModel) -> Vec<[Feature; 2]> {
     out
 }
 
+/// The edges of one class in the order of their lower ends, with a merge-sort tree of
+/// their upper ends: how many, and which, of a run of consecutive lower ends have their
+/// upper end above a coordinate, in O(log^2 n) plus one step per edge listed.
+struct LoSorted {
+    lo: Vec<f64>,
+    size: usize,
+    /// Node `i` (heap order, leaves from `size`): (upper end, edge) of its leaves, highest
+    /// upper end first, ties by edge.
+    nodes: Vec<Vec<(f64, usize)>>,
+}
+
+impl LoSorted {
+    fn new(spans: &[Span]) -> LoSorted {
+        let mut s = spans.to_vec();
+        s.sort_by(|a, b| a.lo.total_cmp(&b.lo).then(a.edge.cmp(&b.edge)));
+        let size = s.len().next_power_of_two();
+        let mut nodes = vec![Vec::new(); 2 * size];
+        for (i, sp) in s.iter().enumerate() {
+            nodes[size + i] = vec![(sp.hi, sp.edge)];
+        }
+        for i in (1..size).rev() {
+            let mut merged = [&nodes[2 * i][..], &nodes[2 * i + 1][..]].concat();
+            merged.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            nodes[i] = merged;
+        }
+        LoSorted { lo: s.iter().map(|x| x.lo).collect(), size, nodes }
+    }
+
+    fn len(&self) -> usize {
+        self.lo.len()
+    }
+
+    /// How many lower ends are below `t`.
+    fn below(&self, t: f64) -> usize {
+        self.lo.partition_point(|&l| l < t)
+    }
+
+    /// The nodes covering positions `i..j`, left to right.
+    fn cover(&self, i: usize, j: usize) -> Vec<usize> {
+        let (mut left, mut right) = (Vec::new(), Vec::new());
+        let (mut l, mut r) = (i + self.size, j + self.size);
+        while l < r {
+            if l & 1 == 1 {
+                left.push(l);
+                l += 1;
+            }
+            if r & 1 == 1 {
+                r -= 1;
+                right.push(r);
+            }
+            l >>= 1;
+            r >>= 1;
+        }
+        left.extend(right.into_iter().rev());
+        left
+    }
+
+    /// The entries of node `k` with upper end above `a`.
+    fn above(&self, k: usize, a: f64) -> &[(f64, usize)] {
+        let node = &self.nodes[k];
+        &node[..node.partition_point(|&(h, _)| h > a)]
+    }
+
+    /// `#{p in i..j : hi(p) > a}`.
+    fn count_above(&self, i: usize, j: usize, a: f64) -> u64 {
+        self.cover(i, j).into_iter().map(|k| self.above(k, a).len() as u64).sum()
+    }
+}
+
+/// Which edges of one class complete a pair of concave vertices: those at positions
+/// `i..j` of the class's lower-end order, all of them or (`above`) only those whose
+/// upper end lies above a coordinate.
+#[derive(Clone, Copy, Debug)]
+struct EdgeRun {
+    class: u8,
+    i: usize,
+    j: usize,
+    above: Option<f64>,
+    redundant: bool,
+}
+
+/// Two concave vertices and an edge (thesis section 3.3.4), as ranges of sorted lists per
+/// vertex pair.
+///
+/// The pair gives four contacts; a third finger on an edge of class `X` adds one contact
+/// whose coordinate `t` (y for E and W, x for N and S) ranges over the edge's open
+/// interval. Form closure depends on `t` only through its order against the pair's two
+/// coordinates `t0 <= t1` on that axis, and every comparison of [`RectModel`] is strict,
+/// so the good values of `t` are a union of the open slots `(-inf, t0)`, `(t0, t1)`,
+/// `(t1, inf)` (a point `t0` or `t1` is good only with a neighbouring slot), each
+/// decided once by the model. An edge meets the slots from the one holding its lower
+/// end to the one holding its upper end: with the edges in the order of their lower
+/// ends, those whose lower end lies in slot `f` are one run, and they complete the pair
+/// iff their upper end passes the lower bound of the first good slot at or after `f`.
+/// So each pair and class is at most three runs, each all or a dominance range of a
+/// merge-sort tree: counted in O(log^2 n) per pair and listed in output time plus
+/// O(log^2 n). Only pairs whose four contacts miss at most one class can be completed,
+/// and a pair in form closure by itself (3.3.3) has only redundant triples.
+pub struct RectVertexPairEdges {
+    classes: [LoSorted; 4],
+    vertices: Vec<(usize, VertexContacts)>,
+    include_redundant: bool,
+}
+
+impl RectVertexPairEdges {
+    pub fn new(c: &RectClasses, m: &RectModel, include_redundant: bool) -> RectVertexPairEdges {
+        let classes = [&c.e, &c.w, &c.n, &c.s].map(|s| LoSorted::new(s));
+        RectVertexPairEdges { classes, vertices: m.concave(), include_redundant }
+    }
+
+    /// The runs of edges that complete vertices `a` and `b`.
+    fn runs(&self, a: VertexContacts, b: VertexContacts, out: &mut Vec<EdgeRun>) {
+        let (ew1, y1, ns1, x1) = a;
+        let (ew2, y2, ns2, x2) = b;
+        let mut present = [false; 4];
+        for k in [ew1, ns1, ew2, ns2] {
+            present[k as usize] = true;
+        }
+        let missing = present.iter().filter(|&&p| !p).count();
+        if missing > 1 {
+            return;
+        }
+        let pair = [(ew1, y1, y1), (ns1, x1, x1), (ew2, y2, y2), (ns2, x2, x2)];
+        let redundant = missing == 0 && decide(&pair);
+        if redundant && !self.include_redundant {
+            return;
+        }
+        for class in (0..4u8).filter(|&k| missing == 0 || !present[k as usize]) {
+            let edges = &self.classes[class as usize];
+            if edges.len() == 0 {
+                continue;
+            }
+            if redundant {
+                out.push(EdgeRun { class, i: 0, j: edges.len(), above: None, redundant });
+                continue;
+            }
+            let (c1, c2) = if class <= W { (y1, y2) } else { (x1, x2) };
+            let (t0, t1) = (c1.min(c2), c1.max(c2));
+            let slots = [(f64::NEG_INFINITY, t0), (t0, t1), (t1, f64::INFINITY)];
+            let mut good = [false; 3];
+            for (s, &(lo, hi)) in slots.iter().enumerate() {
+                let c = [pair[0], pair[1], pair[2], pair[3], (class, lo, hi)];
+                good[s] = lo < hi && decide(&c);
+            }
+            let cut = [0, edges.below(t0), edges.below(t1), edges.len()];
+            for f in 0..3 {
+                if cut[f] == cut[f + 1] {
+                    continue;
+                }
+                if let Some(s) = (f..3).find(|&s| good[s]) {
+                    let above = (s > f).then_some(slots[s].0);
+                    out.push(EdgeRun { class, i: cut[f], j: cut[f + 1], above, redundant: false });
+                }
+            }
+        }
+    }
+
+    /// Every pair of concave vertices in index order, with its runs.
+    fn each_pair(&self, mut visit: impl FnMut(usize, usize, &[EdgeRun]) -> std::io::Result<()>) -> std::io::Result<()> {
+        let mut runs = Vec::new();
+        for (i, &(v1, a)) in self.vertices.iter().enumerate() {
+            for &(v2, b) in &self.vertices[i + 1..] {
+                runs.clear();
+                self.runs(a, b, &mut runs);
+                if !runs.is_empty() {
+                    visit(v1, v2, &runs)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Number of triples (with `include_redundant`, the redundant ones too).
+    pub fn count(&self) -> u64 {
+        let mut total = 0;
+        self.each_pair(|_, _, runs| {
+            for r in runs {
+                let edges = &self.classes[r.class as usize];
+                total += match r.above {
+                    None => (r.j - r.i) as u64,
+                    Some(a) => edges.count_above(r.i, r.j, a),
+                };
+            }
+            Ok(())
+        })
+        .expect("counting does not fail");
+        total
+    }
+
+    /// Emits every triple (sorted features) with whether it is redundant, pair by pair
+    /// in index order.
+    pub fn enumerate(&self, emit: &mut dyn FnMut([Feature; 3], bool) -> std::io::Result<()>) -> std::io::Result<()> {
+        self.each_pair(|v1, v2, runs| {
+            for r in runs {
+                let edges = &self.classes[r.class as usize];
+                let mut put = |e: usize| {
+                    let mut f = [Feature::Edge(e), Feature::Vertex(v1), Feature::Vertex(v2)];
+                    f.sort();
+                    emit(f, r.redundant)
+                };
+                match r.above {
+                    None => {
+                        for k in edges.cover(r.i, r.j) {
+                            edges.nodes[k].iter().try_for_each(|&(_, e)| put(e))?;
+                        }
+                    }
+                    Some(a) => {
+                        for k in edges.cover(r.i, r.j) {
+                            edges.above(k, a).iter().try_for_each(|&(_, e)| put(e))?;
+                        }
+                    }
+                }
+            }
+            Ok(())
+        })
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -596,12 +818,13 @@ mod routine_tests {
     use super::*;
     use crate::enumerate::form_polygon::{count_form_polygon, FormOptions};
 
-    /// Sections 3.3.2 and 3.3.3 against every candidate decided by the circuit test:
-    /// the same triples and pairs, and counts from the sorted lists equal to the listing;
+    /// Sections 3.3.2 to 3.3.4 against every candidate decided by the circuit test: the
+    /// same triples and pairs (minimal, and with the redundant ones flagged), and counts
+    /// from the sorted lists equal to the listing;
     /// the counts of the whole run with two and three fingers equal the candidate loop's.
     #[test]
     fn vertex_routines_equal_the_candidates() {
-        let mut seen = [0usize; 2];
+        let mut seen = [0usize; 4];
         for seed in 0..40 {
             let part = random_rectilinear(1000 + seed, 3 + seed as usize % 7);
             let allowed: Vec<bool> = (0..part.len()).map(|e| seed % 4 != 3 || e % 3 != 0).collect();
@@ -637,6 +860,29 @@ mod routine_tests {
                 }
             }
             assert_eq!(rectilinear_vertex_pairs(&model), pairs, "seed {seed}");
+            for include_redundant in [false, true] {
+                let mut want = Vec::new();
+                for (i, &a) in cv.iter().enumerate() {
+                    for &b in &cv[i + 1..] {
+                        let pair = table.admits(&[Feature::Vertex(a), Feature::Vertex(b)]);
+                        for e in (0..part.len()).filter(|&e| allowed[e]) {
+                            let mut f = [Feature::Edge(e), Feature::Vertex(a), Feature::Vertex(b)];
+                            f.sort();
+                            if (include_redundant || !pair) && table.admits(&f) {
+                                want.push((f, pair));
+                            }
+                        }
+                    }
+                }
+                let routine = RectVertexPairEdges::new(&classes, &model, include_redundant);
+                let mut got = Vec::new();
+                routine.enumerate(&mut |f, r| Ok(got.push((f, r)))).unwrap();
+                assert_eq!(routine.count(), got.len() as u64, "seed {seed}");
+                got.sort();
+                want.sort();
+                assert_eq!(got, want, "seed {seed}, redundant {include_redundant}");
+                seen[2 + include_redundant as usize] += want.len();
+            }
             seen[0] += want.len();
             seen[1] += pairs.len();
             for max_fingers in [2, 3] {
@@ -645,6 +891,6 @@ mod routine_tests {
                 assert_eq!(count_form_polygon(&part, fast), count_form_polygon(&part, looped), "seed {seed}");
             }
         }
-        assert!(seen[0] > 200 && seen[1] > 10, "{seen:?}");
+        assert!(seen[0] > 200 && seen[1] > 10 && seen[2] > 200 && seen[3] > seen[2], "{seen:?}");
     }
 }
