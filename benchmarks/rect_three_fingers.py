@@ -5,11 +5,12 @@ Usage::
     .venv/bin/python benchmarks/rect_three_fingers.py [--quick] [--out benchmarks/results/rect_three_fingers.json]
 
 For rectilinear combs (100 to 3200 edges) and random rectilinear staircases, times
-``Polygon.count(max_fingers=3)`` (two vertices and a vertex with two edges from
-coordinate comparisons and sorted-list products, counted per vertex by binary searches;
-two vertices with an edge and three vertices from the angular walks) and
-``write_grasps(max_fingers=3)`` to a new JSONL file (up to 5 million records), and the loop
-(``algorithm="loop"``) where it finishes quickly. Recorded, never asserted.
+``Polygon.count(max_fingers=3)`` (every three-finger type from coordinate comparisons:
+two vertices compared pairwise, a vertex with two edges counted per vertex by binary
+searches, two vertices with an edge and three vertices counted per vertex pair from
+merge-sort trees and prefix tables) and ``write_grasps(max_fingers=3)`` to a new JSONL
+file (up to 5 million records), and the loop (``algorithm="loop"``) where it finishes
+quickly. Recorded, never asserted.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ def main() -> None:
     ap.add_argument("--out", default=str(HERE / "results" / "rect_three_fingers.json"))
     args = ap.parse_args()
     parts = [("comb", t, comb(t)) for t in ([25, 100] if args.quick else [25, 100, 200, 400, 800])]
-    parts += [("staircase", s, staircase(s)) for s in ([50] if args.quick else [50, 200, 400])]
+    parts += [("staircase", s, staircase(s)) for s in ([50] if args.quick else [50, 200, 400, 800])]
     rows = []
     for family, size, part in parts:
         counts, t_count = timed(lambda: part.count(max_fingers=3)["form"])

@@ -9,9 +9,10 @@
 //! - four edges of a **rectilinear** part: the sorted-list products of section 3.3.1
 //!   ([`super::form_rectilinear`]), counted from class sizes in O(n log n) and enumerated
 //!   in output time;
-//! - two concave vertices and a concave vertex with two edges of a **rectilinear** part:
-//!   coordinate comparisons and sorted-list products (sections 3.3.3 and 3.3.2,
-//!   [`super::form_rectilinear`]), the triples counted per vertex by binary searches;
+//! - every three-finger type of a **rectilinear** part: coordinate comparisons and
+//!   sorted-list products (two vertices 3.3.3, a vertex with two edges 3.3.2), slot runs
+//!   and boxes of merge-sort trees (two vertices with an edge 3.3.4, three vertices;
+//!   [`super::form_rectilinear`]), all counted without visiting a triple;
 //! - four edges of **other parts without antiparallel edges** (up to 640 edges): the edge
 //!   triples ([`super::form_four_edges`]), O(n^3) triple tests and then output time,
 //!   counted in O(n^3) from the pairs their two circuits share;
@@ -46,7 +47,7 @@ use super::combination::NormalTable;
 use super::form_four_edges::{count_four_edges, enumerate_four_edges, per_edge_four_edges, EdgeTriples};
 use super::form_rectilinear::{
     count_rectilinear_four_edges, enumerate_rectilinear_four_edges, per_edge_rectilinear_four_edges, RectClasses,
-    rectilinear_vertex_pairs, RectModel, RectProducts, RectVertexEdges, RectVertexPairEdges,
+    rectilinear_vertex_pairs, RectModel, RectProducts, RectVertexEdges, RectVertexPairEdges, RectVertexTriples, TripleRoutine,
 };
 use super::form_walk::{add_extensions, key, plans, AngularIndex, ExtMap, Found, Hit, ItemTable, KeySet, Walker};
 use crate::part::{Feature, Finger, Polygon};
@@ -545,7 +546,7 @@ fn run_walks(
     // coordinate comparisons and sorted-list products instead of walks.
     let rect_model = RectModel::new(part);
     let rect_small = rect_model.as_ref().zip(rect_classes.as_ref());
-    let by_rect = |nv: usize, ne: usize| rect_small.is_some() && matches!((nv, ne), (2, 0) | (1, 2) | (2, 1));
+    let by_rect = |nv: usize, ne: usize| rect_small.is_some() && matches!((nv, ne), (2, 0) | (1, 2) | (2, 1) | (3, 0));
     let plan_list: Vec<(usize, usize, usize)> = (2..=max)
         .flat_map(|k| plans(k).iter().map(move |&(nv, ne)| (k, nv, ne)))
         .filter(|&(_, nv, _)| !(nv == 0 && four_edges_elsewhere))
@@ -600,18 +601,22 @@ fn run_walks(
                         take(&f, false)
                     })?,
                 }
-                let triples = RectVertexPairEdges::new(classes, model, opts.include_redundant);
-                match tally.as_mut().filter(|_| count_only) {
-                    Some(t) => {
-                        let c = triples.count();
-                        if c > 0 {
-                            t("2v+1e".to_string(), c);
+                let pair_edges = RectVertexPairEdges::new(classes, model, opts.include_redundant);
+                let vertex_triples = RectVertexTriples::new(model, opts.include_redundant);
+                let routines: [(&str, &dyn TripleRoutine); 2] = [("2v+1e", &pair_edges), ("3v", &vertex_triples)];
+                for (name, routine) in routines {
+                    match tally.as_mut().filter(|_| count_only) {
+                        Some(t) => {
+                            let c = routine.count();
+                            if c > 0 {
+                                t(name.to_string(), c);
+                            }
                         }
+                        None => routine.enumerate(&mut |f, redundant| {
+                            debug_assert!(model.admits(&f), "{f:?}");
+                            take(&f, redundant)
+                        })?,
                     }
-                    None => triples.enumerate(&mut |f, redundant| {
-                        debug_assert!(model.admits(&f), "{f:?}");
-                        take(&f, redundant)
-                    })?,
                 }
             }
         }

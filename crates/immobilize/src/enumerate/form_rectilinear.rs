@@ -1,8 +1,9 @@
 //! Form-closure combinations of a rectilinear polygon from coordinate comparisons:
 //! four-edge grasps as Cartesian products of sorted lists (thesis section 3.3.1), a
 //! concave vertex with two edges as products too (3.3.2, [`RectVertexEdges`]), pairs of
-//! concave vertices (3.3.3, [`rectilinear_vertex_pairs`]), and the decision of any
-//! combination ([`RectModel`]).
+//! concave vertices (3.3.3, [`rectilinear_vertex_pairs`]), two vertices with an edge
+//! (3.3.4, [`RectVertexPairEdges`]) and three vertices ([`RectVertexTriples`]) as slot
+//! ranges of merge-sort trees, and the decision of any combination ([`RectModel`]).
 //!
 //! A rectilinear polygon has four normal directions: E (+x), W (-x), N (+y), S (-y).
 //! Four edge fingers can only positively span the plane with one edge of each class,
@@ -503,41 +504,101 @@ pub fn rectilinear_vertex_pairs(m: &RectModel) -> Vec<[Feature; 2]> {
     out
 }
 
-/// The edges of one class in the order of their lower ends, with a merge-sort tree of
-/// their upper ends: how many, and which, of a run of consecutive lower ends have their
-/// upper end above a coordinate, in O(log^2 n) plus one step per edge listed.
-struct LoSorted {
-    lo: Vec<f64>,
+/// An interval of one coordinate: the open `(lo, hi)` (ends may be infinite), or the
+/// point `lo` when `point`.
+#[derive(Clone, Copy, Debug)]
+struct Slot {
+    lo: f64,
+    hi: f64,
+    point: bool,
+}
+
+impl Slot {
+    fn open(lo: f64, hi: f64) -> Slot {
+        Slot { lo, hi, point: false }
+    }
+
+    fn at(t: f64) -> Slot {
+        Slot { lo: t, hi: t, point: true }
+    }
+
+    /// The open slots and points a pair of coordinates cut the axis into, in order:
+    /// five, or three when the coordinates are equal (the first `len`).
+    fn around(c1: f64, c2: f64) -> ([Slot; 5], usize) {
+        let (t0, t1) = (c1.min(c2), c1.max(c2));
+        let (below, above) = (Slot::open(f64::NEG_INFINITY, t0), Slot::open(t1, f64::INFINITY));
+        if t0 < t1 {
+            ([below, Slot::at(t0), Slot::open(t0, t1), Slot::at(t1), above], 5)
+        } else {
+            ([below, Slot::at(t0), above, above, above], 3)
+        }
+    }
+
+    fn contains(&self, t: f64) -> bool {
+        if self.point {
+            t == self.lo
+        } else {
+            self.lo < t && t < self.hi
+        }
+    }
+
+    /// The contact of class `k` placed anywhere in the slot, for [`decide`].
+    fn contact(&self, k: u8) -> (u8, f64, f64) {
+        (k, self.lo, self.hi)
+    }
+
+    /// Positions `[i, j)` of the values of the ascending `sorted` in the slot.
+    fn positions<T>(&self, sorted: &[T], key: impl Fn(&T) -> f64) -> (usize, usize) {
+        let lt = |t: f64| sorted.partition_point(|x| key(x) < t);
+        let le = |t: f64| sorted.partition_point(|x| key(x) <= t);
+        if self.point {
+            (lt(self.lo), le(self.lo))
+        } else {
+            (le(self.lo), lt(self.hi).max(le(self.lo)))
+        }
+    }
+}
+
+/// Points (first key, second key, id) in the order of their first keys, with a
+/// merge-sort tree of their second keys: how many, and which, of a run of consecutive
+/// positions have their second key in a [`Slot`], in O(log^2 n) plus one step per point
+/// listed.
+struct RangeTree {
+    first: Vec<f64>,
     size: usize,
-    /// Node `i` (heap order, leaves from `size`): (upper end, edge) of its leaves, highest
-    /// upper end first, ties by edge.
+    /// Node `i` (heap order, leaves from `size`): (second key, id) of its leaves,
+    /// ascending, ties by id.
     nodes: Vec<Vec<(f64, usize)>>,
 }
 
-impl LoSorted {
-    fn new(spans: &[Span]) -> LoSorted {
-        let mut s = spans.to_vec();
-        s.sort_by(|a, b| a.lo.total_cmp(&b.lo).then(a.edge.cmp(&b.edge)));
-        let size = s.len().next_power_of_two();
+impl RangeTree {
+    fn new(mut points: Vec<(f64, f64, usize)>) -> RangeTree {
+        points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let size = points.len().next_power_of_two();
         let mut nodes = vec![Vec::new(); 2 * size];
-        for (i, sp) in s.iter().enumerate() {
-            nodes[size + i] = vec![(sp.hi, sp.edge)];
+        for (i, &(_, k, id)) in points.iter().enumerate() {
+            nodes[size + i] = vec![(k, id)];
         }
         for i in (1..size).rev() {
             let mut merged = [&nodes[2 * i][..], &nodes[2 * i + 1][..]].concat();
-            merged.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            merged.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             nodes[i] = merged;
         }
-        LoSorted { lo: s.iter().map(|x| x.lo).collect(), size, nodes }
+        RangeTree { first: points.iter().map(|p| p.0).collect(), size, nodes }
     }
 
     fn len(&self) -> usize {
-        self.lo.len()
+        self.first.len()
     }
 
-    /// How many lower ends are below `t`.
+    /// How many first keys are below `t`.
     fn below(&self, t: f64) -> usize {
-        self.lo.partition_point(|&l| l < t)
+        self.first.partition_point(|&l| l < t)
+    }
+
+    /// The positions whose first key lies in `s`.
+    fn positions(&self, s: Slot) -> (usize, usize) {
+        s.positions(&self.first, |&x| x)
     }
 
     /// The nodes covering positions `i..j`, left to right.
@@ -560,16 +621,45 @@ impl LoSorted {
         left
     }
 
-    /// The entries of node `k` with upper end above `a`.
-    fn above(&self, k: usize, a: f64) -> &[(f64, usize)] {
+    /// The entries of node `k` with second key in `s`.
+    fn within(&self, k: usize, s: Slot) -> &[(f64, usize)] {
         let node = &self.nodes[k];
-        &node[..node.partition_point(|&(h, _)| h > a)]
+        let (i, j) = s.positions(node, |x| x.0);
+        &node[i..j]
     }
 
-    /// `#{p in i..j : hi(p) > a}`.
-    fn count_above(&self, i: usize, j: usize, a: f64) -> u64 {
-        self.cover(i, j).into_iter().map(|k| self.above(k, a).len() as u64).sum()
+    /// `#{p in i..j : second(p) in s}`.
+    fn count(&self, i: usize, j: usize, s: Slot) -> u64 {
+        self.cover(i, j).into_iter().map(|k| self.within(k, s).len() as u64).sum()
     }
+
+    /// The ids of positions `i..j` with second key in `s` (`None`: all of them).
+    fn each(
+        &self,
+        i: usize,
+        j: usize,
+        s: Option<Slot>,
+        f: &mut dyn FnMut(usize) -> std::io::Result<()>,
+    ) -> std::io::Result<()> {
+        for k in self.cover(i, j) {
+            let entries = match s {
+                Some(s) => self.within(k, s),
+                None => &self.nodes[k][..],
+            };
+            entries.iter().try_for_each(|&(_, id)| f(id))?;
+        }
+        Ok(())
+    }
+}
+
+/// A routine for one three-finger type: its count, and its listing with whether each
+/// triple is redundant.
+pub trait TripleRoutine {
+    /// Number of triples (with `include_redundant`, the redundant ones too).
+    fn count(&self) -> u64;
+
+    /// Emits every triple (sorted features) with whether it is redundant.
+    fn enumerate(&self, emit: &mut dyn FnMut([Feature; 3], bool) -> std::io::Result<()>) -> std::io::Result<()>;
 }
 
 /// Which edges of one class complete a pair of concave vertices: those at positions
@@ -602,14 +692,14 @@ struct EdgeRun {
 /// O(log^2 n). Only pairs whose four contacts miss at most one class can be completed,
 /// and a pair in form closure by itself (3.3.3) has only redundant triples.
 pub struct RectVertexPairEdges {
-    classes: [LoSorted; 4],
+    classes: [RangeTree; 4],
     vertices: Vec<(usize, VertexContacts)>,
     include_redundant: bool,
 }
 
 impl RectVertexPairEdges {
     pub fn new(c: &RectClasses, m: &RectModel, include_redundant: bool) -> RectVertexPairEdges {
-        let classes = [&c.e, &c.w, &c.n, &c.s].map(|s| LoSorted::new(s));
+        let classes = [&c.e, &c.w, &c.n, &c.s].map(|s| RangeTree::new(s.iter().map(|x| (x.lo, x.hi, x.edge)).collect()));
         RectVertexPairEdges { classes, vertices: m.concave(), include_redundant }
     }
 
@@ -674,16 +764,17 @@ impl RectVertexPairEdges {
         }
         Ok(())
     }
+}
 
-    /// Number of triples (with `include_redundant`, the redundant ones too).
-    pub fn count(&self) -> u64 {
+impl TripleRoutine for RectVertexPairEdges {
+    fn count(&self) -> u64 {
         let mut total = 0;
         self.each_pair(|_, _, runs| {
             for r in runs {
                 let edges = &self.classes[r.class as usize];
                 total += match r.above {
                     None => (r.j - r.i) as u64,
-                    Some(a) => edges.count_above(r.i, r.j, a),
+                    Some(a) => edges.count(r.i, r.j, Slot::open(a, f64::INFINITY)),
                 };
             }
             Ok(())
@@ -692,9 +783,8 @@ impl RectVertexPairEdges {
         total
     }
 
-    /// Emits every triple (sorted features) with whether it is redundant, pair by pair
-    /// in index order.
-    pub fn enumerate(&self, emit: &mut dyn FnMut([Feature; 3], bool) -> std::io::Result<()>) -> std::io::Result<()> {
+    /// Pair by pair in index order.
+    fn enumerate(&self, emit: &mut dyn FnMut([Feature; 3], bool) -> std::io::Result<()>) -> std::io::Result<()> {
         self.each_pair(|v1, v2, runs| {
             for r in runs {
                 let edges = &self.classes[r.class as usize];
@@ -703,21 +793,217 @@ impl RectVertexPairEdges {
                     f.sort();
                     emit(f, r.redundant)
                 };
-                match r.above {
-                    None => {
-                        for k in edges.cover(r.i, r.j) {
-                            edges.nodes[k].iter().try_for_each(|&(_, e)| put(e))?;
+                edges.each(r.i, r.j, r.above.map(|a| Slot::open(a, f64::INFINITY)), &mut put)?;
+            }
+            Ok(())
+        })
+    }
+}
+
+/// Counts of points in boxes of slots: a 2-D prefix table over the ranks of the distinct
+/// coordinates, O(1) per box.
+struct BoxCounts {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    /// `prefix[i * (ys.len() + 1) + j]`: points with x rank below `i` and y rank below `j`.
+    prefix: Vec<u32>,
+}
+
+impl BoxCounts {
+    fn new(points: &[(f64, f64)]) -> BoxCounts {
+        let distinct = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v
+        };
+        let xs = distinct(points.iter().map(|p| p.0).collect());
+        let ys = distinct(points.iter().map(|p| p.1).collect());
+        let w = ys.len() + 1;
+        let mut prefix = vec![0u32; (xs.len() + 1) * w];
+        for &(x, y) in points {
+            let (i, j) = (xs.partition_point(|&t| t < x), ys.partition_point(|&t| t < y));
+            prefix[(i + 1) * w + j + 1] += 1;
+        }
+        for i in 1..=xs.len() {
+            for j in 1..w {
+                prefix[i * w + j] += prefix[(i - 1) * w + j] + prefix[i * w + j - 1] - prefix[(i - 1) * w + j - 1];
+            }
+        }
+        BoxCounts { xs, ys, prefix }
+    }
+
+    /// Table entries for `points` (to keep the tables small).
+    fn entries(points: &[(f64, f64)]) -> usize {
+        let distinct = |k: fn(&(f64, f64)) -> f64| {
+            let mut v: Vec<f64> = points.iter().map(k).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v.len()
+        };
+        (distinct(|p| p.0) + 1) * (distinct(|p| p.1) + 1)
+    }
+
+    fn count(&self, x: Slot, y: Slot) -> u64 {
+        let (i0, i1) = x.positions(&self.xs, |&t| t);
+        let (j0, j1) = y.positions(&self.ys, |&t| t);
+        let w = self.ys.len() + 1;
+        let p = |i: usize, j: usize| self.prefix[i * w + j] as u64;
+        p(i1, j1) + p(i0, j0) - p(i0, j1) - p(i1, j0)
+    }
+}
+
+/// Three concave vertices of a rectilinear part, as boxes of sorted points per vertex
+/// pair (the rectilinear counterpart of thesis section 3.2.4).
+///
+/// A third vertex `w` adds an E/W contact at its `y` and an N/S contact at its `x`.
+/// Whether the triple is in form closure, and whether `w` with either vertex of the pair
+/// is, depends on `w`'s kind and on where its `x` and `y` lie against the pair's two `x`
+/// and two `y` coordinates: a box of a grid of at most 5 x 5 open slots and points
+/// ([`Slot::around`]), each decided once by [`RectModel`]'s comparisons. So per pair and
+/// kind the completing vertices are the points of the kind in the good boxes: counted
+/// from a prefix table over coordinate ranks (a merge-sort tree when the tables would be
+/// large), listed from a merge-sort tree. Every triple is seen from each of its three
+/// pairs: counts are divided by three, listings keep the triples whose third vertex comes
+/// last.
+pub struct RectVertexTriples {
+    vertices: Vec<(usize, VertexContacts)>,
+    /// Per [`kind`]: the kind's vertices as (x, y, position in `vertices`).
+    trees: [RangeTree; 4],
+    tables: Option<[BoxCounts; 4]>,
+    /// Per pair of kinds: the kinds (E/W class, N/S class) of a third vertex that give
+    /// all four classes and occur on the part.
+    third: [[Vec<(u8, u8)>; 4]; 4],
+    include_redundant: bool,
+}
+
+/// The kind of a vertex, 0 to 3: (E or W) times (N or S).
+fn kind(ew: u8, ns: u8) -> usize {
+    (ew as usize - E as usize) * 2 + (ns as usize - N as usize)
+}
+
+impl RectVertexTriples {
+    /// Tables beyond this many entries in all are not built (counts then come from the
+    /// merge-sort trees).
+    const TABLE_ENTRIES: usize = 1 << 24;
+
+    pub fn new(m: &RectModel, include_redundant: bool) -> RectVertexTriples {
+        Self::with_tables(m, include_redundant, Self::TABLE_ENTRIES)
+    }
+
+    fn with_tables(m: &RectModel, include_redundant: bool, table_entries: usize) -> RectVertexTriples {
+        let vertices = m.concave();
+        let mut points: [Vec<(f64, f64)>; 4] = Default::default();
+        let mut tree_points: [Vec<(f64, f64, usize)>; 4] = Default::default();
+        for (p, &(_, (ew, y, ns, x))) in vertices.iter().enumerate() {
+            points[kind(ew, ns)].push((x, y));
+            tree_points[kind(ew, ns)].push((x, y, p));
+        }
+        let entries: usize = points.iter().map(|p| BoxCounts::entries(p)).sum();
+        let tables = (entries <= table_entries).then(|| points.each_ref().map(|p| BoxCounts::new(p)));
+        const KINDS: [(u8, u8); 4] = [(E, N), (E, S), (W, N), (W, S)];
+        let mut third: [[Vec<(u8, u8)>; 4]; 4] = Default::default();
+        for (a, &(ew1, ns1)) in KINDS.iter().enumerate() {
+            for (b, &(ew2, ns2)) in KINDS.iter().enumerate() {
+                let ok: Vec<(u8, u8)> = KINDS
+                    .iter()
+                    .copied()
+                    .filter(|&(ew, ns)| {
+                        let mut present = [false; 4];
+                        for k in [ew1, ns1, ew2, ns2, ew, ns] {
+                            present[k as usize] = true;
                         }
+                        !present.contains(&false) && !points[kind(ew, ns)].is_empty()
+                    })
+                    .collect();
+                third[a][b] = ok;
+            }
+        }
+        RectVertexTriples { vertices, trees: tree_points.map(RangeTree::new), tables, third, include_redundant }
+    }
+
+    /// For the pair at positions `i < j`: every box (kind, x slot, y slot) whose vertices
+    /// complete it, with whether those triples are redundant.
+    fn boxes(&self, i: usize, j: usize, out: &mut Vec<(usize, Slot, Slot, bool)>) {
+        let (ew1, y1, ns1, x1) = self.vertices[i].1;
+        let (ew2, y2, ns2, x2) = self.vertices[j].1;
+        let (a, b) = ([(ew1, y1, y1), (ns1, x1, x1)], [(ew2, y2, y2), (ns2, x2, x2)]);
+        let third = &self.third[kind(ew1, ns1)][kind(ew2, ns2)];
+        if third.is_empty() {
+            return;
+        }
+        let pair = decide(&[a[0], a[1], b[0], b[1]]);
+        if pair && !self.include_redundant {
+            return;
+        }
+        let ((xs, nx), (ys, ny)) = (Slot::around(x1, x2), Slot::around(y1, y2));
+        for &(ew, ns) in third {
+            for &x in &xs[..nx] {
+                for &y in &ys[..ny] {
+                    let w = [y.contact(ew), x.contact(ns)];
+                    if !decide(&[a[0], a[1], b[0], b[1], w[0], w[1]]) {
+                        continue;
                     }
-                    Some(a) => {
-                        for k in edges.cover(r.i, r.j) {
-                            edges.above(k, a).iter().try_for_each(|&(_, e)| put(e))?;
+                    let redundant = pair || decide(&[a[0], a[1], w[0], w[1]]) || decide(&[b[0], b[1], w[0], w[1]]);
+                    if !redundant || self.include_redundant {
+                        out.push((kind(ew, ns), x, y, redundant));
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl TripleRoutine for RectVertexTriples {
+    fn count(&self) -> u64 {
+        let mut boxes = Vec::new();
+        let mut seen = 0u64;
+        for i in 0..self.vertices.len() {
+            for j in i + 1..self.vertices.len() {
+                boxes.clear();
+                self.boxes(i, j, &mut boxes);
+                for &(k, x, y, _) in &boxes {
+                    seen += match &self.tables {
+                        Some(t) => t[k].count(x, y),
+                        None => {
+                            let (p, q) = self.trees[k].positions(x);
+                            self.trees[k].count(p, q, y)
+                        }
+                    };
+                    // The pair's own vertices lie in the boxes of their kinds.
+                    for v in [i, j] {
+                        let (ew, vy, ns, vx) = self.vertices[v].1;
+                        if kind(ew, ns) == k && x.contains(vx) && y.contains(vy) {
+                            seen -= 1;
                         }
                     }
                 }
             }
-            Ok(())
-        })
+        }
+        debug_assert_eq!(seen % 3, 0);
+        seen / 3
+    }
+
+    /// By the first two vertices, in index order.
+    fn enumerate(&self, emit: &mut dyn FnMut([Feature; 3], bool) -> std::io::Result<()>) -> std::io::Result<()> {
+        let mut boxes = Vec::new();
+        for i in 0..self.vertices.len() {
+            for j in i + 1..self.vertices.len() {
+                boxes.clear();
+                self.boxes(i, j, &mut boxes);
+                for &(k, x, y, redundant) in &boxes {
+                    let tree = &self.trees[k];
+                    let (p, q) = tree.positions(x);
+                    tree.each(p, q, Some(y), &mut |w| {
+                        if w <= j {
+                            return Ok(());
+                        }
+                        let f = [self.vertices[i].0, self.vertices[j].0, self.vertices[w].0].map(Feature::Vertex);
+                        emit(f, redundant)
+                    })?;
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -818,13 +1104,13 @@ mod routine_tests {
     use super::*;
     use crate::enumerate::form_polygon::{count_form_polygon, FormOptions};
 
-    /// Sections 3.3.2 to 3.3.4 against every candidate decided by the circuit test: the
-    /// same triples and pairs (minimal, and with the redundant ones flagged), and counts
-    /// from the sorted lists equal to the listing;
+    /// Sections 3.3.2 to 3.3.4 and three vertices against every candidate decided by the
+    /// circuit test: the same triples and pairs (minimal, and with the redundant ones
+    /// flagged), and counts from the sorted lists and tables equal to the listing;
     /// the counts of the whole run with two and three fingers equal the candidate loop's.
     #[test]
     fn vertex_routines_equal_the_candidates() {
-        let mut seen = [0usize; 4];
+        let mut seen = [0usize; 6];
         for seed in 0..40 {
             let part = random_rectilinear(1000 + seed, 3 + seed as usize % 7);
             let allowed: Vec<bool> = (0..part.len()).map(|e| seed % 4 != 3 || e % 3 != 0).collect();
@@ -882,6 +1168,27 @@ mod routine_tests {
                 want.sort();
                 assert_eq!(got, want, "seed {seed}, redundant {include_redundant}");
                 seen[2 + include_redundant as usize] += want.len();
+                let mut want = Vec::new();
+                for (i, &a) in cv.iter().enumerate() {
+                    for (j, &b) in cv.iter().enumerate().skip(i + 1) {
+                        for &c in &cv[j + 1..] {
+                            let f = [a, b, c].map(Feature::Vertex);
+                            let pairs = [[a, b], [a, c], [b, c]].iter().any(|p| table.admits(&p.map(Feature::Vertex)));
+                            if (include_redundant || !pairs) && table.admits(&f) {
+                                want.push((f, pairs));
+                            }
+                        }
+                    }
+                }
+                for table_entries in [RectVertexTriples::TABLE_ENTRIES, 0] {
+                    let routine = RectVertexTriples::with_tables(&model, include_redundant, table_entries);
+                    let mut got = Vec::new();
+                    routine.enumerate(&mut |f, r| Ok(got.push((f, r)))).unwrap();
+                    assert_eq!(routine.count(), got.len() as u64, "seed {seed}, tables {table_entries}");
+                    got.sort();
+                    assert_eq!(got, want, "seed {seed}, redundant {include_redundant}");
+                }
+                seen[4 + include_redundant as usize] += want.len();
             }
             seen[0] += want.len();
             seen[1] += pairs.len();
@@ -891,6 +1198,7 @@ mod routine_tests {
                 assert_eq!(count_form_polygon(&part, fast), count_form_polygon(&part, looped), "seed {seed}");
             }
         }
-        assert!(seen[0] > 200 && seen[1] > 10 && seen[2] > 200 && seen[3] > seen[2], "{seen:?}");
+        
+        assert!(seen[0] > 200 && seen[1] > 10 && seen[2] > 200 && seen[3] > seen[2] && seen[4] > 50 && seen[5] > seen[4], "{seen:?}");
     }
 }
