@@ -47,7 +47,7 @@ use super::combination::NormalTable;
 use super::form_four_edges::{count_four_edges, enumerate_four_edges, per_edge_four_edges, EdgeTriples};
 use super::form_rectilinear::{
     count_rectilinear_four_edges, enumerate_rectilinear_four_edges, per_edge_rectilinear_four_edges, RectClasses,
-    rectilinear_vertex_pairs, RectModel, RectProducts, RectVertexEdges, RectVertexPairEdges, RectVertexTriples, TripleRoutine,
+    rectilinear_vertex_pairs, RectModel, RectProducts, RectVertexEdges, RectVertexPairEdges, RectVertexTriples, TripleRoutine, RectCut,
 };
 use super::form_walk::{add_extensions, key, plans, AngularIndex, ExtMap, Found, Hit, ItemTable, KeySet, Walker};
 use crate::part::{Feature, Finger, Polygon};
@@ -546,6 +546,7 @@ fn run_walks(
     // coordinate comparisons and sorted-list products instead of walks.
     let rect_model = RectModel::new(part);
     let rect_small = rect_model.as_ref().zip(rect_classes.as_ref());
+    let rect_cut = rect_small.filter(|_| four).map(|(model, classes)| RectCut::new(classes, model));
     let by_rect = |nv: usize, ne: usize| rect_small.is_some() && matches!((nv, ne), (2, 0) | (1, 2) | (2, 1) | (3, 0));
     let plan_list: Vec<(usize, usize, usize)> = (2..=max)
         .flat_map(|k| plans(k).iter().map(move |&(nv, ne)| (k, nv, ne)))
@@ -631,6 +632,7 @@ fn run_walks(
                 ext: &ext,
                 count_only,
                 allowed: &allowed,
+                rect_cut: rect_cut.as_ref().filter(|_| k == 4),
             };
             let firsts: Vec<usize> = (0..walker.firsts(nv, ne)).collect();
             for group in firsts.chunks(16) {

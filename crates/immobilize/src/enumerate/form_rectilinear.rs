@@ -852,6 +852,47 @@ impl BoxCounts {
     }
 }
 
+/// The concave vertices of a part by [`kind`], as points `(x, y)`: a merge-sort tree per
+/// kind (ids: positions in [`RectModel::concave`]) and, when small enough, prefix tables
+/// for O(1) box counts.
+struct KindPoints {
+    trees: [RangeTree; 4],
+    tables: Option<[BoxCounts; 4]>,
+}
+
+impl KindPoints {
+    /// Tables beyond this many entries in all are not built (counts then come from the
+    /// merge-sort trees).
+    const TABLE_ENTRIES: usize = 1 << 24;
+
+    fn new(vertices: &[(usize, VertexContacts)], table_entries: usize) -> KindPoints {
+        let mut points: [Vec<(f64, f64)>; 4] = Default::default();
+        let mut tree_points: [Vec<(f64, f64, usize)>; 4] = Default::default();
+        for (p, &(_, (ew, y, ns, x))) in vertices.iter().enumerate() {
+            points[kind(ew, ns)].push((x, y));
+            tree_points[kind(ew, ns)].push((x, y, p));
+        }
+        let entries: usize = points.iter().map(|p| BoxCounts::entries(p)).sum();
+        let tables = (entries <= table_entries).then(|| points.each_ref().map(|p| BoxCounts::new(p)));
+        KindPoints { trees: tree_points.map(RangeTree::new), tables }
+    }
+
+    fn len(&self, k: usize) -> usize {
+        self.trees[k].len()
+    }
+
+    /// How many vertices of kind `k` lie in the box `x` times `y`.
+    fn count(&self, k: usize, x: Slot, y: Slot) -> u64 {
+        match &self.tables {
+            Some(t) => t[k].count(x, y),
+            None => {
+                let (p, q) = self.trees[k].positions(x);
+                self.trees[k].count(p, q, y)
+            }
+        }
+    }
+}
+
 /// Three concave vertices of a rectilinear part, as boxes of sorted points per vertex
 /// pair (the rectilinear counterpart of thesis section 3.2.4).
 ///
@@ -867,9 +908,7 @@ impl BoxCounts {
 /// last.
 pub struct RectVertexTriples {
     vertices: Vec<(usize, VertexContacts)>,
-    /// Per [`kind`]: the kind's vertices as (x, y, position in `vertices`).
-    trees: [RangeTree; 4],
-    tables: Option<[BoxCounts; 4]>,
+    points: KindPoints,
     /// Per pair of kinds: the kinds (E/W class, N/S class) of a third vertex that give
     /// all four classes and occur on the part.
     third: [[Vec<(u8, u8)>; 4]; 4],
@@ -882,24 +921,13 @@ fn kind(ew: u8, ns: u8) -> usize {
 }
 
 impl RectVertexTriples {
-    /// Tables beyond this many entries in all are not built (counts then come from the
-    /// merge-sort trees).
-    const TABLE_ENTRIES: usize = 1 << 24;
-
     pub fn new(m: &RectModel, include_redundant: bool) -> RectVertexTriples {
-        Self::with_tables(m, include_redundant, Self::TABLE_ENTRIES)
+        Self::with_tables(m, include_redundant, KindPoints::TABLE_ENTRIES)
     }
 
     fn with_tables(m: &RectModel, include_redundant: bool, table_entries: usize) -> RectVertexTriples {
         let vertices = m.concave();
-        let mut points: [Vec<(f64, f64)>; 4] = Default::default();
-        let mut tree_points: [Vec<(f64, f64, usize)>; 4] = Default::default();
-        for (p, &(_, (ew, y, ns, x))) in vertices.iter().enumerate() {
-            points[kind(ew, ns)].push((x, y));
-            tree_points[kind(ew, ns)].push((x, y, p));
-        }
-        let entries: usize = points.iter().map(|p| BoxCounts::entries(p)).sum();
-        let tables = (entries <= table_entries).then(|| points.each_ref().map(|p| BoxCounts::new(p)));
+        let points = KindPoints::new(&vertices, table_entries);
         const KINDS: [(u8, u8); 4] = [(E, N), (E, S), (W, N), (W, S)];
         let mut third: [[Vec<(u8, u8)>; 4]; 4] = Default::default();
         for (a, &(ew1, ns1)) in KINDS.iter().enumerate() {
@@ -912,13 +940,13 @@ impl RectVertexTriples {
                         for k in [ew1, ns1, ew2, ns2, ew, ns] {
                             present[k as usize] = true;
                         }
-                        !present.contains(&false) && !points[kind(ew, ns)].is_empty()
+                        !present.contains(&false) && points.len(kind(ew, ns)) > 0
                     })
                     .collect();
                 third[a][b] = ok;
             }
         }
-        RectVertexTriples { vertices, trees: tree_points.map(RangeTree::new), tables, third, include_redundant }
+        RectVertexTriples { vertices, points, third, include_redundant }
     }
 
     /// For the pair at positions `i < j`: every box (kind, x slot, y slot) whose vertices
@@ -962,13 +990,7 @@ impl TripleRoutine for RectVertexTriples {
                 boxes.clear();
                 self.boxes(i, j, &mut boxes);
                 for &(k, x, y, _) in &boxes {
-                    seen += match &self.tables {
-                        Some(t) => t[k].count(x, y),
-                        None => {
-                            let (p, q) = self.trees[k].positions(x);
-                            self.trees[k].count(p, q, y)
-                        }
-                    };
+                    seen += self.points.count(k, x, y);
                     // The pair's own vertices lie in the boxes of their kinds.
                     for v in [i, j] {
                         let (ew, vy, ns, vx) = self.vertices[v].1;
@@ -991,7 +1013,7 @@ impl TripleRoutine for RectVertexTriples {
                 boxes.clear();
                 self.boxes(i, j, &mut boxes);
                 for &(k, x, y, redundant) in &boxes {
-                    let tree = &self.trees[k];
+                    let tree = &self.points.trees[k];
                     let (p, q) = tree.positions(x);
                     tree.each(p, q, Some(y), &mut |w| {
                         if w <= j {
@@ -1004,6 +1026,206 @@ impl TripleRoutine for RectVertexTriples {
             }
         }
         Ok(())
+    }
+}
+
+/// The open slots and points that the sorted distinct thresholds `ts` cut an axis
+/// into, in order (the first `len`); only the open slots with `open_only`.
+fn slots_of(ts: &[f64], open_only: bool) -> ([Slot; 17], usize) {
+    assert!(ts.len() <= 8, "at most eight thresholds");
+    let mut out = [Slot::open(f64::NEG_INFINITY, f64::INFINITY); 17];
+    let mut len = 0;
+    let mut lo = f64::NEG_INFINITY;
+    for &t in ts {
+        out[len] = Slot::open(lo, t);
+        len += 1;
+        if !open_only {
+            out[len] = Slot::at(t);
+            len += 1;
+        }
+        lo = t;
+    }
+    out[len] = Slot::open(lo, f64::INFINITY);
+    (out, len + 1)
+}
+
+/// The sorted distinct ends of the contacts of `c` on the axis of class `k` (y for E
+/// and W, x for N and S).
+fn thresholds(c: &[(u8, f64, f64)], k: u8) -> ([f64; 16], usize) {
+    let mut ts = [0.0; 16];
+    let mut len = 0;
+    for &(_, lo, hi) in c.iter().filter(|x| (x.0 <= W) == (k <= W)) {
+        ts[len] = lo;
+        ts[len + 1] = hi;
+        len += 2;
+    }
+    ts[..len].sort_by(f64::total_cmp);
+    let mut d = 0;
+    for i in 0..len {
+        if d == 0 || ts[i] != ts[d - 1] {
+            ts[d] = ts[i];
+            d += 1;
+        }
+    }
+    (ts, d)
+}
+
+/// A proof-based cut for the walks of four-finger combinations on rectilinear parts:
+/// a prefix of one or two features all of whose holding completions contain a smaller
+/// holding combination.
+///
+/// A holding combination has every class, so each completion of a prefix `P` contains a
+/// provider of each class `P` misses (an edge of the class, or a concave vertex with a
+/// contact of it). If one class `k` is missing and every provider `x` of it makes
+/// `P + x` hold, every completion contains a holding triple. If two classes `a` and `b`
+/// are missing and, for some feature `p` of `P`, every provider `x1` of `a` and every
+/// provider `x2` of `b` make `{p, x1, x2}` hold (a provider of both must make `P + x1`
+/// hold), every completion is redundant too. "Every provider completes" is decided
+/// without visiting the providers: the edges of a class by slot runs of a merge-sort
+/// tree, the vertices by boxes of slots (as in [`RectVertexPairEdges`] and
+/// [`RectVertexTriples`]). The two-class rule iterates over the providers of the rarer
+/// class and applies only when it has at most [`RectCut::FEW`].
+pub struct RectCut<'a> {
+    model: &'a RectModel,
+    edges: [RangeTree; 4],
+    points: KindPoints,
+    /// Per class: its providers (allowed edges, then concave vertices).
+    providers: [Vec<Feature>; 4],
+}
+
+impl<'a> RectCut<'a> {
+    /// Providers of the rarer missing class the two-class rule goes through.
+    pub const FEW: usize = 16;
+
+    pub fn new(c: &RectClasses, model: &'a RectModel) -> RectCut<'a> {
+        let lists = [&c.e, &c.w, &c.n, &c.s];
+        let edges = lists.map(|s| RangeTree::new(s.iter().map(|x| (x.lo, x.hi, x.edge)).collect()));
+        let vertices = model.concave();
+        let mut providers: [Vec<Feature>; 4] = Default::default();
+        for (k, l) in lists.iter().enumerate() {
+            providers[k] = l.iter().map(|x| Feature::Edge(x.edge)).collect();
+        }
+        for &(v, (ew, _, ns, _)) in &vertices {
+            providers[ew as usize].push(Feature::Vertex(v));
+            providers[ns as usize].push(Feature::Vertex(v));
+        }
+        RectCut { model, edges, points: KindPoints::new(&vertices, KindPoints::TABLE_ENTRIES), providers }
+    }
+
+    /// The contacts of the features `fs` (at most three), and how many.
+    fn contacts(&self, fs: &[Feature]) -> ([(u8, f64, f64); 8], usize) {
+        let mut c = [(0u8, 0.0, 0.0); 8];
+        let mut len = 0;
+        for &f in fs {
+            let (cs, l) = self.model.contacts(f);
+            c[len..len + l].copy_from_slice(&cs[..l]);
+            len += l;
+        }
+        (c, len)
+    }
+
+    /// Does every provider of class `k` make the contacts `c` hold?
+    fn all_complete(&self, c: &[(u8, f64, f64)], k: u8) -> bool {
+        let len = c.len();
+        let mut with = [(0u8, 0.0, 0.0); 10];
+        with[..len].copy_from_slice(c);
+        // Edges of class k: those whose lower end lies in open slot f are one run; they
+        // all complete iff their upper ends pass the first good slot at or after f.
+        let (ts, nt) = thresholds(c, k);
+        let ts = &ts[..nt];
+        let (slots, ns) = slots_of(ts, true);
+        let mut good = [false; 17];
+        for (g, s) in good.iter_mut().zip(&slots[..ns]) {
+            with[len] = s.contact(k);
+            *g = decide(&with[..len + 1]);
+        }
+        let edges = &self.edges[k as usize];
+        for f in 0..ns {
+            let i = if f == 0 { 0 } else { edges.below(ts[f - 1]) };
+            let j = if f == nt { edges.len() } else { edges.below(ts[f]) };
+            if i >= j {
+                continue;
+            }
+            match (f..ns).find(|&s| good[s]) {
+                None => return false,
+                Some(s) if s > f => {
+                    let pass = edges.count(i, j, Slot::open(ts[s - 1], f64::INFINITY));
+                    if pass != (j - i) as u64 {
+                        return false;
+                    }
+                }
+                Some(_) => {}
+            }
+        }
+        // Vertices with a contact of class k: every occupied box must complete.
+        let kinds: [(u8, u8); 2] = if k <= W { [(k, N), (k, S)] } else { [(E, k), (W, k)] };
+        let (xt, nx) = thresholds(c, N);
+        let (yt, ny) = thresholds(c, E);
+        let (xs, nxs) = slots_of(&xt[..nx], false);
+        let (ys, nys) = slots_of(&yt[..ny], false);
+        for (ew, ns_) in kinds {
+            let kd = kind(ew, ns_);
+            if self.points.len(kd) == 0 {
+                continue;
+            }
+            for &x in &xs[..nxs] {
+                for &y in &ys[..nys] {
+                    if self.points.count(kd, x, y) == 0 {
+                        continue;
+                    }
+                    with[len] = y.contact(ew);
+                    with[len + 1] = x.contact(ns_);
+                    if !decide(&with[..len + 2]) {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// Is every holding four-finger completion of `prefix` (one or two features)
+    /// redundant by the rules above?
+    pub fn cuts(&self, prefix: &[Feature]) -> bool {
+        if prefix.is_empty() || prefix.len() > 2 {
+            return false;
+        }
+        let (c, len) = self.contacts(prefix);
+        let mut present = [false; 4];
+        for x in &c[..len] {
+            present[x.0 as usize] = true;
+        }
+        let missing: Vec<u8> = (0..4u8).filter(|&k| !present[k as usize]).collect();
+        match missing[..] {
+            [k] => self.all_complete(&c[..len], k),
+            [k1, k2] => {
+                let (a, b) = if self.providers[k1 as usize].len() <= self.providers[k2 as usize].len() {
+                    (k1, k2)
+                } else {
+                    (k2, k1)
+                };
+                if self.providers[a as usize].len() > Self::FEW {
+                    return false;
+                }
+                let distinct: &[Feature] = if prefix.len() == 2 && prefix[0] == prefix[1] { &prefix[..1] } else { prefix };
+                distinct.iter().any(|&p| {
+                    self.providers[a as usize].iter().all(|&x1| {
+                        let (cx, lx) = self.model.contacts(x1);
+                        if cx[..lx].iter().any(|x| x.0 == b) {
+                            let mut fs = [Feature::Edge(0); 3];
+                            fs[..prefix.len()].copy_from_slice(prefix);
+                            fs[prefix.len()] = x1;
+                            let (c3, l3) = self.contacts(&fs[..prefix.len() + 1]);
+                            decide(&c3[..l3])
+                        } else {
+                            let (c2, l2) = self.contacts(&[p, x1]);
+                            self.all_complete(&c2[..l2], b)
+                        }
+                    })
+                })
+            }
+            _ => false,
+        }
     }
 }
 
@@ -1054,7 +1276,7 @@ pub(crate) mod tests {
         }
     }
 
-    fn multisets(pool: &[Feature], k: usize, from: usize, cur: &mut Vec<Feature>, out: &mut Vec<Vec<Feature>>) {
+    pub(crate) fn multisets(pool: &[Feature], k: usize, from: usize, cur: &mut Vec<Feature>, out: &mut Vec<Vec<Feature>>) {
         if cur.len() == k {
             out.push(cur.clone());
             return;
@@ -1100,7 +1322,7 @@ pub(crate) mod tests {
 
 #[cfg(test)]
 mod routine_tests {
-    use super::tests::random_rectilinear;
+    use super::tests::{multisets, random_rectilinear};
     use super::*;
     use crate::enumerate::form_polygon::{count_form_polygon, FormOptions};
 
@@ -1180,7 +1402,7 @@ mod routine_tests {
                         }
                     }
                 }
-                for table_entries in [RectVertexTriples::TABLE_ENTRIES, 0] {
+                for table_entries in [KindPoints::TABLE_ENTRIES, 0] {
                     let routine = RectVertexTriples::with_tables(&model, include_redundant, table_entries);
                     let mut got = Vec::new();
                     routine.enumerate(&mut |f, r| Ok(got.push((f, r)))).unwrap();
@@ -1200,5 +1422,56 @@ mod routine_tests {
         }
         
         assert!(seen[0] > 200 && seen[1] > 10 && seen[2] > 200 && seen[3] > seen[2] && seen[4] > 50 && seen[5] > seen[4], "{seen:?}");
+    }
+
+    /// Every prefix [`RectCut`] cuts has only redundant holding four-finger completions
+    /// (decided by the circuit test), on random rectilinear parts and combs; and the cut
+    /// fires often enough to matter.
+    #[test]
+    fn rect_cut_is_a_proof() {
+        let mut fired = [0usize; 3];
+        let comb = vec![[0., 0.], [5., 0.], [5., 3.], [4., 3.], [4., 1.], [3., 1.], [3., 3.], [2., 3.], [2., 1.], [1., 1.], [1., 3.], [0., 3.]];
+        let mut parts: Vec<Polygon> = (0..24).map(|s| random_rectilinear(2000 + s, 3 + s as usize % 5)).collect();
+        parts.push(Polygon::new(comb.clone()).unwrap());
+        parts.push(Polygon::new(comb.into_iter().rev().collect()).unwrap());
+        for (i, part) in parts.iter().enumerate() {
+            let allowed: Vec<bool> = (0..part.len()).map(|e| i % 5 != 4 || e % 4 != 1).collect();
+            let model = RectModel::new(part).unwrap();
+            let classes = RectClasses::new(part, &allowed).unwrap();
+            let cut = RectCut::new(&classes, &model);
+            let table = NormalTable::new(part);
+            let mut pool: Vec<Feature> =
+                (0..part.len()).filter(|&e| allowed[e]).flat_map(|e| [Feature::Edge(e), Feature::Edge(e)]).collect();
+            pool.extend(part.concave_vertices().into_iter().map(Feature::Vertex));
+            let mut all4 = Vec::new();
+            multisets(&pool, 4, 0, &mut Vec::new(), &mut all4);
+            let minimal: Vec<&Vec<Feature>> = all4
+                .iter()
+                .filter(|m| {
+                    table.admits(m)
+                        && (0..4).all(|d| {
+                            let sub: Vec<Feature> = (0..4).filter(|&x| x != d).map(|x| m[x]).collect();
+                            !table.admits(&sub)
+                        })
+                })
+                .collect();
+            for k in 1..=2 {
+                let mut prefixes = Vec::new();
+                multisets(&pool, k, 0, &mut Vec::new(), &mut prefixes);
+                for p in &prefixes {
+                    if !cut.cuts(p) {
+                        continue;
+                    }
+                    fired[k] += 1;
+                    let contains = |m: &Vec<Feature>| {
+                        let mut rest = m.clone();
+                        p.iter().all(|f| rest.iter().position(|g| g == f).map(|i| rest.remove(i)).is_some())
+                    };
+                    assert!(!minimal.iter().any(|m| contains(m)), "part {i}: cut {p:?}");
+                }
+            }
+            fired[0] += minimal.len();
+        }
+        assert!(fired[0] > 5000 && fired[1] > 4 && fired[2] > 200, "{fired:?}");
     }
 }

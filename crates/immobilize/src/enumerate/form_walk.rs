@@ -37,6 +37,7 @@ use std::collections::{HashMap, HashSet};
 use std::hash::{BuildHasherDefault, Hasher};
 
 use super::combination::{Item, NormalTable, CIRCUIT, CROSS_POS, NEG, NONPARALLEL, POS};
+use super::form_rectilinear::RectCut;
 use crate::kernel::Sign;
 use crate::part::{Feature, Polygon};
 
@@ -725,6 +726,8 @@ pub struct Walker<'a> {
     pub count_only: bool,
     /// The edges that may carry fingers.
     pub allowed: &'a [bool],
+    /// Rectilinear parts, four-finger plans: the cut of [`RectCut`] on short prefixes.
+    pub rect_cut: Option<&'a RectCut<'a>>,
 }
 
 /// What one first choice of a walk found.
@@ -1027,7 +1030,7 @@ impl Walker<'_> {
             return false;
         }
         let (s, len) = Self::sorted(c);
-        contains_admitted(&s[..len], self.admitted, true)
+        contains_admitted(&s[..len], self.admitted, true) || self.rect_cut.is_some_and(|r| r.cuts(c))
     }
 
     fn leaf(&self, c: &[Feature], state: Leaf, found: &mut Found) {
