@@ -5,7 +5,8 @@ Usage::
     .venv/bin/python benchmarks/enumerate_form.py [--quick] [--out benchmarks/results/enumerate_form.json]
 
 For rectilinear combs (n = 100 to 3200), random star-shaped polygons (dense results, up
-to 200 vertices) and convex polygons, times ``Polygon.count`` (counts per combination
+to 300 vertices), convex polygons and random rectilinear staircases (dense results of
+every vertex type, up to 374 edges), times ``Polygon.count`` (counts per combination
 type, no records), ``Polygon.write_grasps`` to a file (witnesses and JSONL records) where
 the output is small enough, the cost of only writing the same number of records, and
 the straightforward brute-force loop (``algorithm="loop"``: every candidate multiset
@@ -30,7 +31,7 @@ from immobilize import Polygon
 
 import sys
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from parts import comb, convex, star  # noqa: E402
+from parts import comb, convex, staircase, star  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 
@@ -117,19 +118,20 @@ def main() -> None:
     args = ap.parse_args()
     sizes = {"comb": [5, 10, 20] if args.quick else [5, 10, 20, 25, 40, 50, 100, 200, 400, 800],
              "star": [20, 40] if args.quick else [20, 40, 60, 80, 120, 200, 260, 300],
-             "convex": [50, 100] if args.quick else [50, 100, 200]}
+             "convex": [50, 100] if args.quick else [50, 100, 200],
+             "staircase": [10] if args.quick else [10, 20, 50, 100]}
     # The plain candidate loop too, where it finishes in reasonable time (the 200-vertex
     # star is the dense target and runs for a few minutes).
     loop_parts = {"comb": lambda n: n <= 160, "star": lambda n: n <= 80 or n == 200,
-                  "convex": lambda n: n <= 200}
+                  "convex": lambda n: n <= 200, "staircase": lambda n: n <= 100}
     # Records written (with witnesses) only up to this many edges.
-    write_up_to = {"comb": 400, "star": 120, "convex": 200}
+    write_up_to = {"comb": 400, "star": 120, "convex": 200, "staircase": 200}
     loop_rate = {}
     rows = []
     tmp = Path(tempfile.mkdtemp())
     for family, ns in sizes.items():
         for size in ns:
-            part = {"comb": comb, "star": star, "convex": convex}[family](size)
+            part = {"comb": comb, "star": star, "convex": convex, "staircase": staircase}[family](size)
             cand = candidates(part)
             t0 = time.perf_counter()
             counts = part.count("form")["form"]

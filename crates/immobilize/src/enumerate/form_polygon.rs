@@ -19,8 +19,11 @@
 //! - **every other type** (every type with a concave vertex, and four edges on the
 //!   remaining parts): the angular walks of [`super::form_walk`], which generate only
 //!   candidates whose normals can positively span the plane, cut prefixes that already
-//!   contain an admitted combination, and decide the last feature from precomputed
-//!   circuit tables on parts of up to 800 force directions (450 on rectilinear parts).
+//!   contain an admitted combination (on rectilinear parts also the prefixes
+//!   [`super::form_rectilinear::RectCut`] proves redundant), and decide the last feature
+//!   from precomputed circuit tables on parts of up to 800 force directions (450 on
+//!   rectilinear parts); on rectilinear parts the last vertex, and when counting the last
+//!   edge, come from the slots of `RectCut` instead (no step per record for the count).
 //!
 //! A multiset (an edge at most twice, a concave vertex at most once; a third finger on a
 //! straight edge never helps, two at one vertex add nothing) is *redundant* when a
@@ -537,16 +540,18 @@ fn run_walks(
     // Witnesses are built in parallel, a batch at a time, and emitted in order.
     let mut batch = WitnessBatch::new(table, opts.witnesses);
     let mut emit = |g: FormGrasp| batch.push(g, &mut outer);
-    let idx = AngularIndex::new(part, table);
+    let rect_model = RectModel::new(part);
+    let ties = rect_model.as_ref().map(|m| m.ties());
+    let idx = AngularIndex::new(part, table, ties.as_deref());
     let items = if opts.bit_tables { ItemTable::new(part, table, &idx) } else { None };
     let max = opts.max_fingers.min(4);
     let mut admitted = KeySet::default();
     let mut ext = ExtMap::default();
     // Rectilinear parts: two vertices (3.3.3) and a vertex with two edges (3.3.2) from
     // coordinate comparisons and sorted-list products instead of walks.
-    let rect_model = RectModel::new(part);
     let rect_small = rect_model.as_ref().zip(rect_classes.as_ref());
     let rect_cut = rect_small.filter(|_| four).map(|(model, classes)| RectCut::new(classes, model));
+    let rect_positions = rect_cut.as_ref().map(|_| idx.allowed_before(&allowed));
     let by_rect = |nv: usize, ne: usize| rect_small.is_some() && matches!((nv, ne), (2, 0) | (1, 2) | (2, 1) | (3, 0));
     let plan_list: Vec<(usize, usize, usize)> = (2..=max)
         .flat_map(|k| plans(k).iter().map(move |&(nv, ne)| (k, nv, ne)))
@@ -633,6 +638,7 @@ fn run_walks(
                 count_only,
                 allowed: &allowed,
                 rect_cut: rect_cut.as_ref().filter(|_| k == 4),
+                rect_positions: rect_positions.as_deref(),
             };
             let firsts: Vec<usize> = (0..walker.firsts(nv, ne)).collect();
             for group in firsts.chunks(16) {

@@ -166,6 +166,12 @@ impl RectModel {
         }
     }
 
+    /// Per edge: (lower end, upper end) of its interval, the order of the edges of one
+    /// class in the trees of [`RectCut`] (and so in the walks' angular order).
+    pub fn ties(&self) -> Vec<(f64, f64)> {
+        self.edges.iter().map(|&(_, lo, hi)| (lo, hi)).collect()
+    }
+
     /// The concave vertices with their contacts, in index order.
     fn concave(&self) -> Vec<(usize, VertexContacts)> {
         self.vertices.iter().enumerate().filter_map(|(v, x)| x.map(|x| (v, x))).collect()
@@ -507,7 +513,7 @@ pub fn rectilinear_vertex_pairs(m: &RectModel) -> Vec<[Feature; 2]> {
 /// An interval of one coordinate: the open `(lo, hi)` (ends may be infinite), or the
 /// point `lo` when `point`.
 #[derive(Clone, Copy, Debug)]
-struct Slot {
+pub(crate) struct Slot {
     lo: f64,
     hi: f64,
     point: bool,
@@ -631,6 +637,18 @@ impl RangeTree {
     /// `#{p in i..j : second(p) in s}`.
     fn count(&self, i: usize, j: usize, s: Slot) -> u64 {
         self.cover(i, j).into_iter().map(|k| self.within(k, s).len() as u64).sum()
+    }
+
+    /// `#{p in i..j : a < second(p) <= b}`.
+    fn count_hi(&self, i: usize, j: usize, a: f64, b: f64) -> u64 {
+        self.cover(i, j)
+            .into_iter()
+            .map(|k| {
+                let node = &self.nodes[k];
+                let (lo, hi) = (node.partition_point(|x| x.0 <= a), node.partition_point(|x| x.0 <= b));
+                hi.saturating_sub(lo) as u64
+            })
+            .sum()
     }
 
     /// The ids of positions `i..j` with second key in `s` (`None`: all of them).
@@ -1085,6 +1103,10 @@ fn thresholds(c: &[(u8, f64, f64)], k: u8) -> ([f64; 16], usize) {
 /// tree, the vertices by boxes of slots (as in [`RectVertexPairEdges`] and
 /// [`RectVertexTriples`]). The two-class rule iterates over the providers of the rarer
 /// class and applies only when it has at most [`RectCut::FEW`].
+///
+/// The same slots give the walks' last feature: the vertices and edges that complete a
+/// prefix of three features minimally ([`RectCut::minimal_vertex_boxes`],
+/// [`RectCut::count_minimal_edges`]).
 pub struct RectCut<'a> {
     model: &'a RectModel,
     edges: [RangeTree; 4],
@@ -1182,6 +1204,141 @@ impl<'a> RectCut<'a> {
             }
         }
         true
+    }
+
+    /// The contacts of `prefix` and of each `prefix - p` (one per distinct `p`), and
+    /// whether `prefix` itself holds.
+    #[allow(clippy::type_complexity)]
+    fn with_subs(&self, prefix: &[Feature]) -> (([(u8, f64, f64); 8], usize), Vec<([(u8, f64, f64); 8], usize)>, bool) {
+        let (c, len) = self.contacts(prefix);
+        let subs = (0..prefix.len())
+            .filter(|&d| !prefix[..d].contains(&prefix[d]))
+            .map(|d| {
+                let rest: Vec<Feature> = (0..prefix.len()).filter(|&i| i != d).map(|i| prefix[i]).collect();
+                self.contacts(&rest)
+            })
+            .collect();
+        ((c, len), subs, decide(&c[..len]))
+    }
+
+    /// The boxes (kind, x slot, y slot) holding the concave vertices `w` that complete
+    /// the three features of `prefix` minimally: `prefix + w` holds and no proper
+    /// sub-multiset does. With `P` not holding, the proper sub-multisets that can hold
+    /// are `P - p + w`, and each is decided per box, like `P + w`.
+    pub(crate) fn minimal_vertex_boxes(&self, prefix: &[Feature], out: &mut Vec<(usize, Slot, Slot)>) {
+        out.clear();
+        let ((c, len), subs, holds) = self.with_subs(prefix);
+        if holds {
+            return;
+        }
+        let (xt, nx) = thresholds(&c[..len], N);
+        let (yt, ny) = thresholds(&c[..len], E);
+        let (xs, nxs) = slots_of(&xt[..nx], false);
+        let (ys, nys) = slots_of(&yt[..ny], false);
+        let with = |base: &[(u8, f64, f64)], w: [(u8, f64, f64); 2]| {
+            let mut all = [(0u8, 0.0, 0.0); 10];
+            all[..base.len()].copy_from_slice(base);
+            all[base.len()..base.len() + 2].copy_from_slice(&w);
+            decide(&all[..base.len() + 2])
+        };
+        for (ew, ns) in [(E, N), (E, S), (W, N), (W, S)] {
+            let kd = kind(ew, ns);
+            if self.points.len(kd) == 0 {
+                continue;
+            }
+            for &x in &xs[..nxs] {
+                for &y in &ys[..nys] {
+                    if self.points.count(kd, x, y) == 0 {
+                        continue;
+                    }
+                    let w = [y.contact(ew), x.contact(ns)];
+                    if with(&c[..len], w) && subs.iter().all(|(sc, sl)| !with(&sc[..*sl], w)) {
+                        out.push((kd, x, y));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The concave vertices (positions in the concave list, in `from..to`) of `boxes`.
+    pub(crate) fn each_vertex_in(
+        &self,
+        boxes: &[(usize, Slot, Slot)],
+        from: usize,
+        to: usize,
+        f: &mut dyn FnMut(usize) -> std::io::Result<()>,
+    ) -> std::io::Result<()> {
+        for &(kd, x, y) in boxes {
+            let tree = &self.points.trees[kd];
+            let (p, q) = tree.positions(x);
+            tree.each(p, q, Some(y), &mut |id| if (from..to).contains(&id) { f(id) } else { Ok(()) })?;
+        }
+        Ok(())
+    }
+
+    /// How many allowed edges of class `k` at positions `i..j` of the class's lower-end
+    /// order complete the three features of `prefix` minimally. The edges complete it iff
+    /// they meet a slot where `prefix + x` holds and no slot where some `prefix - p + x`
+    /// does (form closure is monotone: those slots are among the former).
+    pub(crate) fn count_minimal_edges(&self, prefix: &[Feature], k: u8, i: usize, j: usize) -> u64 {
+        let ((c, len), subs, holds) = self.with_subs(prefix);
+        if holds || i >= j {
+            return 0;
+        }
+        let (ts, nt) = thresholds(&c[..len], k);
+        let ts = &ts[..nt];
+        let (slots, ns) = slots_of(ts, true);
+        let mut g = [false; 17];
+        let mut u = [false; 17];
+        for s in 0..ns {
+            let x = slots[s].contact(k);
+            let with = |base: &[(u8, f64, f64)]| {
+                let mut all = [(0u8, 0.0, 0.0); 10];
+                all[..base.len()].copy_from_slice(base);
+                all[base.len()] = x;
+                decide(&all[..base.len() + 1])
+            };
+            g[s] = with(&c[..len]);
+            u[s] = g[s] && subs.iter().any(|(sc, sl)| with(&sc[..*sl]));
+        }
+        let edges = &self.edges[k as usize];
+        let mut total = 0;
+        for f in 0..ns {
+            let a = if f == 0 { 0 } else { edges.below(ts[f - 1]) };
+            let b = if f == nt { edges.len() } else { edges.below(ts[f]) };
+            let (a, b) = (a.max(i), b.min(j));
+            if a >= b || u[f] {
+                continue;
+            }
+            let mut r1 = f;
+            while r1 + 1 < ns && !u[r1 + 1] {
+                r1 += 1;
+            }
+            let Some(smin) = (f..=r1).find(|&s| g[s]) else { continue };
+            let lower = if smin > f { ts[smin - 1] } else { f64::NEG_INFINITY };
+            let upper = if r1 + 1 < ns { ts[r1] } else { f64::INFINITY };
+            total += edges.count_hi(a, b, lower, upper);
+        }
+        total
+    }
+
+    /// Does `prefix + x` hold while no proper sub-multiset does (`prefix` of three)?
+    pub(crate) fn completes_minimally(&self, prefix: &[Feature], x: Feature) -> bool {
+        let ((c, len), subs, holds) = self.with_subs(prefix);
+        let (cx, lx) = self.model.contacts(x);
+        let with = |base: &[(u8, f64, f64)]| {
+            let mut all = [(0u8, 0.0, 0.0); 10];
+            all[..base.len()].copy_from_slice(base);
+            all[base.len()..base.len() + lx].copy_from_slice(&cx[..lx]);
+            decide(&all[..base.len() + lx])
+        };
+        !holds && with(&c[..len]) && !subs.iter().any(|(sc, sl)| with(&sc[..*sl]))
+    }
+
+    /// The class and (lower end, upper end) of every edge: the order [`RangeTree`] sorts
+    /// each class in.
+    pub(crate) fn edge_key(&self, e: usize) -> (u8, f64, f64) {
+        self.model.edges[e]
     }
 
     /// Is every holding four-finger completion of `prefix` (one or two features)
@@ -1422,6 +1579,81 @@ mod routine_tests {
         }
         
         assert!(seen[0] > 200 && seen[1] > 10 && seen[2] > 200 && seen[3] > seen[2] && seen[4] > 50 && seen[5] > seen[4], "{seen:?}");
+    }
+
+    /// The last-feature counts of [`RectCut`] against the circuit test: for every prefix
+    /// of three features, the edges counted per class (whole classes and sub-ranges) and
+    /// the vertices in the boxes are exactly the minimal completions.
+    #[test]
+    fn rect_completions_are_the_minimal_ones() {
+        let mut seen = [0usize; 3];
+        for seed in 0..16 {
+            let part = random_rectilinear(3000 + seed, 3 + seed as usize % 4);
+            let allowed: Vec<bool> = (0..part.len()).map(|e| seed % 4 != 3 || e % 3 != 2).collect();
+            let model = RectModel::new(&part).unwrap();
+            let classes = RectClasses::new(&part, &allowed).unwrap();
+            let cut = RectCut::new(&classes, &model);
+            let table = NormalTable::new(&part);
+            let cv = part.concave_vertices();
+            let mut pool: Vec<Feature> =
+                (0..part.len()).filter(|&e| allowed[e]).flat_map(|e| [Feature::Edge(e), Feature::Edge(e)]).collect();
+            pool.extend(cv.iter().map(|&v| Feature::Vertex(v)));
+            let mut prefixes = Vec::new();
+            multisets(&pool, 3, 0, &mut Vec::new(), &mut prefixes);
+            let minimal = |m: &[Feature]| {
+                table.admits(m)
+                    && (0..m.len()).all(|d| {
+                        let sub: Vec<Feature> = (0..m.len()).filter(|&x| x != d).map(|x| m[x]).collect();
+                        !table.admits(&sub)
+                    })
+            };
+            let mut boxes = Vec::new();
+            for p in &prefixes {
+                for k in 0..4u8 {
+                    let order: Vec<usize> = {
+                        let mut v: Vec<&Span> = [&classes.e, &classes.w, &classes.n, &classes.s][k as usize].iter().collect();
+                        v.sort_by(|a, b| a.lo.total_cmp(&b.lo).then(a.hi.total_cmp(&b.hi)).then(a.edge.cmp(&b.edge)));
+                        v.into_iter().map(|x| x.edge).collect()
+                    };
+                    let ok: Vec<bool> = order
+                        .iter()
+                        .map(|&e| {
+                            let twice = p.iter().filter(|&&f| f == Feature::Edge(e)).count() >= 2;
+                            let mut m = p.clone();
+                            m.push(Feature::Edge(e));
+                            let want = !twice && minimal(&m);
+                            if !twice {
+                                assert_eq!(cut.completes_minimally(p, Feature::Edge(e)), want, "seed {seed}: {p:?} + e{e}");
+                            }
+                            want || (twice && cut.completes_minimally(p, Feature::Edge(e)))
+                        })
+                        .collect();
+                    let len = order.len();
+                    for (i, j) in [(0, len), (len / 3, len), (0, len / 2), (1.min(len), len.saturating_sub(1).max(1.min(len)))] {
+                        let want = ok[i..j].iter().filter(|&&b| b).count() as u64;
+                        assert_eq!(cut.count_minimal_edges(p, k, i, j), want, "seed {seed}: {p:?} class {k} {i}..{j}");
+                        seen[0] += want as usize;
+                    }
+                }
+                cut.minimal_vertex_boxes(p, &mut boxes);
+                let mut got = Vec::new();
+                cut.each_vertex_in(&boxes, 0, cv.len(), &mut |id| Ok(got.push(cv[id]))).unwrap();
+                got.sort();
+                let want: Vec<usize> = cv
+                    .iter()
+                    .copied()
+                    .filter(|&v| !p.contains(&Feature::Vertex(v)) && {
+                        let mut m = p.clone();
+                        m.push(Feature::Vertex(v));
+                        minimal(&m)
+                    })
+                    .collect();
+                assert_eq!(got, want, "seed {seed}: {p:?}");
+                seen[1] += want.len();
+                seen[2] += p.windows(2).any(|w| w[0] == w[1]) as usize * want.len();
+            }
+        }
+        assert!(seen[0] > 10_000 && seen[1] > 1000, "{seen:?}");
     }
 
     /// Every prefix [`RectCut`] cuts has only redundant holding four-finger completions

@@ -25,7 +25,11 @@
 //! Minimal combinations are found size by size: a prefix that already contains an
 //! admitted combination is cut (every completion is redundant), and a candidate with an
 //! admitted proper sub-multiset is redundant without any test, since form closure is
-//! monotone in the fingers. Only the remaining candidates go to the exact decision of
+//! monotone in the fingers. On rectilinear parts, prefixes of one or two features whose
+//! holding completions all contain a smaller holding combination are cut as well
+//! ([`RectCut`], from the classes the prefix misses and their providers), and the last
+//! vertex (and, when counting, the last edge) comes from its slots. Only the remaining
+//! candidates go to the exact decision of
 //! [`super::combination`]. Every cut is a proof; the tests compare the result with the
 //! plain candidate loop and with the brute-force reference on every run.
 //!
@@ -101,6 +105,8 @@ enum Leaf {
     Redundant,
     /// Admitted and minimal.
     Minimal,
+    /// This many admitted minimal candidates of the candidate's type (counting only).
+    Counted(u64),
 }
 
 /// Which last edges make a prefix's candidate redundant: those that complete a proper
@@ -282,7 +288,9 @@ pub struct AngularIndex {
 }
 
 impl AngularIndex {
-    pub fn new(part: &Polygon, table: &NormalTable<'_>) -> AngularIndex {
+    /// The index of `part`; edges of one direction are ordered by `ties` (lower end,
+    /// upper end) when given, then by index.
+    pub fn new(part: &Polygon, table: &NormalTable<'_>, ties: Option<&[(f64, f64)]>) -> AngularIndex {
         use std::cmp::Ordering;
         let n = part.len();
         let upper: Vec<bool> = (0..n).map(|i| table.normal_upper(i)).collect();
@@ -294,7 +302,10 @@ impl AngularIndex {
             match table.normal_cross(i, j) {
                 Sign::Positive => Ordering::Less,
                 Sign::Negative => Ordering::Greater,
-                Sign::Zero => i.cmp(&j),
+                Sign::Zero => match ties {
+                    Some(t) => t[i].0.total_cmp(&t[j].0).then(t[i].1.total_cmp(&t[j].1)).then(i.cmp(&j)),
+                    None => i.cmp(&j),
+                },
             }
         });
         let mut rank = vec![0; n];
@@ -439,6 +450,15 @@ impl AngularIndex {
     }
 
     #[inline]
+    /// Per sorted position: how many allowed edges of its direction come before it.
+    pub fn allowed_before(&self, allowed: &[bool]) -> Vec<usize> {
+        let mut out = vec![0; self.n];
+        for p in 0..self.n {
+            out[p] = if self.cstart[p] == p { 0 } else { out[p - 1] + allowed[self.order[p - 1]] as usize };
+        }
+        out
+    }
+
     pub fn edge_at(&self, fr: &Frame, rot: usize) -> usize {
         let p = rot + fr.start;
         self.order[if p >= self.n { p - self.n } else { p }]
@@ -726,8 +746,12 @@ pub struct Walker<'a> {
     pub count_only: bool,
     /// The edges that may carry fingers.
     pub allowed: &'a [bool],
-    /// Rectilinear parts, four-finger plans: the cut of [`RectCut`] on short prefixes.
+    /// Rectilinear parts, four-finger plans: the cut of [`RectCut`] on short prefixes,
+    /// and its counts of the last feature.
     pub rect_cut: Option<&'a RectCut<'a>>,
+    /// With `rect_cut`: per sorted position, the allowed edges of its direction before it
+    /// ([`AngularIndex::allowed_before`]).
+    pub rect_positions: Option<&'a [usize]>,
 }
 
 /// What one first choice of a walk found.
@@ -807,6 +831,20 @@ impl Walker<'_> {
         leaf: &mut dyn FnMut(&[Feature], Leaf),
     ) {
         if rv == 1 && ne == 0 {
+            if let Some(rc) = self.rect_cut.filter(|_| !self.include_redundant) {
+                // Rectilinear parts: the minimal completions from the boxes of slots.
+                let mut boxes = Vec::new();
+                rc.minimal_vertex_boxes(cur, &mut boxes);
+                let mut ids = Vec::new();
+                rc.each_vertex_in(&boxes, from, to, &mut |id| Ok(ids.push(id))).expect("collecting");
+                ids.sort_unstable();
+                for ci in ids {
+                    cur.push(Feature::Vertex(self.idx.cv[ci]));
+                    leaf(cur, Leaf::Minimal);
+                    cur.pop();
+                }
+                return;
+            }
             if let Some(tab) = self.items {
                 return self.last_vertex(tab, cur, from, to, leaf);
             }
@@ -854,6 +892,11 @@ impl Walker<'_> {
         let idx = self.idx;
         let hi = if covered { self.part.len() } else { end };
         let lo = if !covered && r == 1 { from.max(fr.threshold) } else { from };
+        if r == 1 && self.count_only && !self.include_redundant {
+            if let Some(rc) = self.rect_cut {
+                return self.count_last_edges(rc, fr, cur, lo, hi, last, leaf);
+            }
+        }
         if r == 1 {
             if let Some(tab) = self.items {
                 return self.last_edge(tab, fr, cur, lo, hi, last, leaf);
@@ -938,6 +981,55 @@ impl Walker<'_> {
                 leaf(cur, Leaf::Undecided);
                 cur.pop();
             }
+        }
+    }
+
+    /// Rectilinear parts, counting: the minimal completions of `cur` by one edge of the
+    /// rotated range `lo..hi`, class by class from [`RectCut::count_minimal_edges`] (the
+    /// edges of one direction are ordered as in its trees), without visiting them. The
+    /// previous edge again (`last`) is a type of its own.
+    #[allow(clippy::too_many_arguments)]
+    fn count_last_edges(
+        &self,
+        rc: &RectCut,
+        fr: &Frame,
+        cur: &mut Vec<Feature>,
+        lo: usize,
+        hi: usize,
+        last: Option<usize>,
+        leaf: &mut dyn FnMut(&[Feature], Leaf),
+    ) {
+        let idx = self.idx;
+        let n = self.part.len();
+        let pos = self.rect_positions.as_deref().expect("rectilinear positions");
+        let mut total = 0;
+        let mut rot = lo;
+        while rot < hi {
+            // One block of equal directions (one class) at a time.
+            let p = (rot + fr.start) % n;
+            let (cs, cl) = (idx.cstart[p], idx.clen[p]);
+            let len = (cs + cl - p).min(hi - rot);
+            let (first, end) = (p, p + len);
+            let k = rc.edge_key(idx.order[first]).0;
+            let (i, j) = (pos[first], pos[end - 1] + self.allowed[idx.order[end - 1]] as usize);
+            total += rc.count_minimal_edges(cur, k, i, j);
+            rot += len;
+        }
+        if let Some(l) = last.filter(|&l| (lo..hi).contains(&l)) {
+            let x = idx.edge_at(fr, l);
+            if self.allowed[x] && rc.completes_minimally(cur, Feature::Edge(x)) {
+                total -= 1;
+                if !Self::twice(cur, x) {
+                    cur.push(Feature::Edge(x));
+                    leaf(cur, Leaf::Counted(1));
+                    cur.pop();
+                }
+            }
+        }
+        if total > 0 {
+            cur.push(Feature::Edge(usize::MAX));
+            leaf(cur, Leaf::Counted(total));
+            cur.pop();
         }
     }
 
@@ -1037,6 +1129,10 @@ impl Walker<'_> {
         let (s, len) = Self::sorted(c);
         let ms = &s[..len];
         let redundant = match state {
+            Leaf::Counted(k) => {
+                found.counts[ms.windows(2).filter(|w| w[0] == w[1]).count()] += k;
+                return;
+            }
             Leaf::Redundant => true,
             Leaf::Minimal => false,
             Leaf::NotRedundant => {
