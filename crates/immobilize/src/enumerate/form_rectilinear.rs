@@ -219,6 +219,14 @@ fn decide(c: &[(u8, f64, f64)]) -> bool {
     (a && b && jointly(c, E, W)) || (cc && d && jointly(c, S, N))
 }
 
+/// [`decide`] on the contacts `base` and `extra` together.
+fn decide_with(base: &[(u8, f64, f64)], extra: &[(u8, f64, f64)]) -> bool {
+    let mut all = [(0u8, 0.0, 0.0); 10];
+    all[..base.len()].copy_from_slice(base);
+    all[base.len()..base.len() + extra.len()].copy_from_slice(extra);
+    decide(&all[..base.len() + extra.len()])
+}
+
 /// [`both_orders`] on the contacts of classes `p` and `q`.
 fn jointly(all: &[(u8, f64, f64)], p: u8, q: u8) -> bool {
     let mut c = [(0u8, 0.0, 0.0); 8];
@@ -526,18 +534,6 @@ impl Slot {
 
     fn at(t: f64) -> Slot {
         Slot { lo: t, hi: t, point: true }
-    }
-
-    /// The open slots and points a pair of coordinates cut the axis into, in order:
-    /// five, or three when the coordinates are equal (the first `len`).
-    fn around(c1: f64, c2: f64) -> ([Slot; 5], usize) {
-        let (t0, t1) = (c1.min(c2), c1.max(c2));
-        let (below, above) = (Slot::open(f64::NEG_INFINITY, t0), Slot::open(t1, f64::INFINITY));
-        if t0 < t1 {
-            ([below, Slot::at(t0), Slot::open(t0, t1), Slot::at(t1), above], 5)
-        } else {
-            ([below, Slot::at(t0), above, above, above], 3)
-        }
     }
 
     fn contains(&self, t: f64) -> bool {
@@ -918,7 +914,7 @@ impl KindPoints {
 /// Whether the triple is in form closure, and whether `w` with either vertex of the pair
 /// is, depends on `w`'s kind and on where its `x` and `y` lie against the pair's two `x`
 /// and two `y` coordinates: a box of a grid of at most 5 x 5 open slots and points
-/// ([`Slot::around`]), each decided once by [`RectModel`]'s comparisons. So per pair and
+/// ([`pair_slots`]), each decided once by [`RectModel`]'s comparisons. So per pair and
 /// kind the completing vertices are the points of the kind in the good boxes: counted
 /// from a prefix table over coordinate ranks (a merge-sort tree when the tables would be
 /// large), listed from a merge-sort tree. Every triple is seen from each of its three
@@ -981,7 +977,7 @@ impl RectVertexTriples {
         if pair && !self.include_redundant {
             return;
         }
-        let ((xs, nx), (ys, ny)) = (Slot::around(x1, x2), Slot::around(y1, y2));
+        let ((xs, nx), (ys, ny)) = (pair_slots(x1, x2), pair_slots(y1, y2));
         for &(ew, ns) in third {
             for &x in &xs[..nx] {
                 for &y in &ys[..ny] {
@@ -1067,6 +1063,14 @@ fn slots_of(ts: &[f64], open_only: bool) -> ([Slot; 17], usize) {
     (out, len + 1)
 }
 
+/// The open slots and points two coordinates cut an axis into: five, or three when
+/// they are equal.
+fn pair_slots(c1: f64, c2: f64) -> ([Slot; 17], usize) {
+    let (t0, t1) = (c1.min(c2), c1.max(c2));
+    let ts = [t0, t1];
+    slots_of(&ts[..if t0 < t1 { 2 } else { 1 }], false)
+}
+
 /// The sorted distinct ends of the contacts of `c` on the axis of class `k` (y for E
 /// and W, x for N and S).
 fn thresholds(c: &[(u8, f64, f64)], k: u8) -> ([f64; 16], usize) {
@@ -1148,9 +1152,6 @@ impl<'a> RectCut<'a> {
 
     /// Does every provider of class `k` make the contacts `c` hold?
     fn all_complete(&self, c: &[(u8, f64, f64)], k: u8) -> bool {
-        let len = c.len();
-        let mut with = [(0u8, 0.0, 0.0); 10];
-        with[..len].copy_from_slice(c);
         // Edges of class k: those whose lower end lies in open slot f are one run; they
         // all complete iff their upper ends pass the first good slot at or after f.
         let (ts, nt) = thresholds(c, k);
@@ -1158,8 +1159,7 @@ impl<'a> RectCut<'a> {
         let (slots, ns) = slots_of(ts, true);
         let mut good = [false; 17];
         for (g, s) in good.iter_mut().zip(&slots[..ns]) {
-            with[len] = s.contact(k);
-            *g = decide(&with[..len + 1]);
+            *g = decide_with(c, &[s.contact(k)]);
         }
         let edges = &self.edges[k as usize];
         for f in 0..ns {
@@ -1181,23 +1181,30 @@ impl<'a> RectCut<'a> {
         }
         // Vertices with a contact of class k: every occupied box must complete.
         let kinds: [(u8, u8); 2] = if k <= W { [(k, N), (k, S)] } else { [(E, k), (W, k)] };
+        self.each_occupied_box(c, &kinds, &mut |_, w| decide_with(c, &w))
+    }
+
+    /// Calls `f(box, contacts)` on every box of the slots around the contacts `c` that
+    /// holds concave vertices of one of `kinds`, with the contacts of a vertex placed
+    /// in the box, until `f` returns false; returns whether it never did.
+    fn each_occupied_box(
+        &self,
+        c: &[(u8, f64, f64)],
+        kinds: &[(u8, u8)],
+        f: &mut dyn FnMut((usize, Slot, Slot), [(u8, f64, f64); 2]) -> bool,
+    ) -> bool {
         let (xt, nx) = thresholds(c, N);
         let (yt, ny) = thresholds(c, E);
         let (xs, nxs) = slots_of(&xt[..nx], false);
         let (ys, nys) = slots_of(&yt[..ny], false);
-        for (ew, ns_) in kinds {
-            let kd = kind(ew, ns_);
+        for &(ew, ns) in kinds {
+            let kd = kind(ew, ns);
             if self.points.len(kd) == 0 {
                 continue;
             }
             for &x in &xs[..nxs] {
                 for &y in &ys[..nys] {
-                    if self.points.count(kd, x, y) == 0 {
-                        continue;
-                    }
-                    with[len] = y.contact(ew);
-                    with[len + 1] = x.contact(ns_);
-                    if !decide(&with[..len + 2]) {
+                    if self.points.count(kd, x, y) > 0 && !f((kd, x, y), [y.contact(ew), x.contact(ns)]) {
                         return false;
                     }
                 }
@@ -1231,33 +1238,13 @@ impl<'a> RectCut<'a> {
         if holds {
             return;
         }
-        let (xt, nx) = thresholds(&c[..len], N);
-        let (yt, ny) = thresholds(&c[..len], E);
-        let (xs, nxs) = slots_of(&xt[..nx], false);
-        let (ys, nys) = slots_of(&yt[..ny], false);
-        let with = |base: &[(u8, f64, f64)], w: [(u8, f64, f64); 2]| {
-            let mut all = [(0u8, 0.0, 0.0); 10];
-            all[..base.len()].copy_from_slice(base);
-            all[base.len()..base.len() + 2].copy_from_slice(&w);
-            decide(&all[..base.len() + 2])
-        };
-        for (ew, ns) in [(E, N), (E, S), (W, N), (W, S)] {
-            let kd = kind(ew, ns);
-            if self.points.len(kd) == 0 {
-                continue;
+        let kinds = [(E, N), (E, S), (W, N), (W, S)];
+        self.each_occupied_box(&c[..len], &kinds, &mut |b, w| {
+            if decide_with(&c[..len], &w) && subs.iter().all(|(sc, sl)| !decide_with(&sc[..*sl], &w)) {
+                out.push(b);
             }
-            for &x in &xs[..nxs] {
-                for &y in &ys[..nys] {
-                    if self.points.count(kd, x, y) == 0 {
-                        continue;
-                    }
-                    let w = [y.contact(ew), x.contact(ns)];
-                    if with(&c[..len], w) && subs.iter().all(|(sc, sl)| !with(&sc[..*sl], w)) {
-                        out.push((kd, x, y));
-                    }
-                }
-            }
-        }
+            true
+        });
     }
 
     /// The concave vertices (positions in the concave list, in `from..to`) of `boxes`.
@@ -1291,15 +1278,9 @@ impl<'a> RectCut<'a> {
         let mut g = [false; 17];
         let mut u = [false; 17];
         for s in 0..ns {
-            let x = slots[s].contact(k);
-            let with = |base: &[(u8, f64, f64)]| {
-                let mut all = [(0u8, 0.0, 0.0); 10];
-                all[..base.len()].copy_from_slice(base);
-                all[base.len()] = x;
-                decide(&all[..base.len() + 1])
-            };
-            g[s] = with(&c[..len]);
-            u[s] = g[s] && subs.iter().any(|(sc, sl)| with(&sc[..*sl]));
+            let x = [slots[s].contact(k)];
+            g[s] = decide_with(&c[..len], &x);
+            u[s] = g[s] && subs.iter().any(|(sc, sl)| decide_with(&sc[..*sl], &x));
         }
         let edges = &self.edges[k as usize];
         let mut total = 0;
@@ -1326,13 +1307,8 @@ impl<'a> RectCut<'a> {
     pub(crate) fn completes_minimally(&self, prefix: &[Feature], x: Feature) -> bool {
         let ((c, len), subs, holds) = self.with_subs(prefix);
         let (cx, lx) = self.model.contacts(x);
-        let with = |base: &[(u8, f64, f64)]| {
-            let mut all = [(0u8, 0.0, 0.0); 10];
-            all[..base.len()].copy_from_slice(base);
-            all[base.len()..base.len() + lx].copy_from_slice(&cx[..lx]);
-            decide(&all[..base.len() + lx])
-        };
-        !holds && with(&c[..len]) && !subs.iter().any(|(sc, sl)| with(&sc[..*sl]))
+        let x = &cx[..lx];
+        !holds && decide_with(&c[..len], x) && !subs.iter().any(|(sc, sl)| decide_with(&sc[..*sl], x))
     }
 
     /// The class and (lower end, upper end) of every edge: the order [`RangeTree`] sorts
