@@ -39,7 +39,7 @@ use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
 
 use crate::closure::positive_span::{separating_pair, spans, spans_four, SpanPredicates};
-use crate::kernel::{cross_nonzero_static, det2, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};
+use crate::kernel::{cross3, cross_nonzero_static, det2, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};
 use crate::part::{Feature, Finger, FingerError, Polygon};
 use crate::wrench::WrenchSet;
 
@@ -852,7 +852,12 @@ impl SpanPredicates for QuickSet<'_, '_, '_> {
         if self.finger[i] == self.finger[j] && self.finger[j] == self.finger[k] {
             return Sign::Zero; // as in WrenchSet::orient: forces through one point
         }
-        match det3_static(&self.approx[i], &self.approx[j], &self.approx[k]) {
+        if let Some(s) = det3_static(&self.approx[i], &self.approx[j], &self.approx[k]) {
+            return s;
+        }
+        // The error-tracking filter decides the zeros of exact data (vertex fingers of a
+        // part with integer coordinates) before the exact set is built.
+        match det3(&self.approx[i], &self.approx[j], &self.approx[k]).sign() {
             Some(s) => s,
             None => self.exact().orient(i, j, k),
         }
@@ -860,6 +865,14 @@ impl SpanPredicates for QuickSet<'_, '_, '_> {
     fn parallel(&self, i: usize, j: usize) -> bool {
         if cross_nonzero_static(&self.approx[i], &self.approx[j]) {
             return false;
+        }
+        // As in `WrenchSet::parallel`: the tracking filter first.
+        let signs = cross3(&self.approx[i], &self.approx[j]).map(|m| m.sign());
+        if signs.iter().any(|s| s.is_some_and(|s| !s.is_zero())) {
+            return false;
+        }
+        if signs.iter().all(|s| *s == Some(Sign::Zero)) {
+            return true;
         }
         self.exact().parallel(i, j)
     }
