@@ -85,6 +85,11 @@ impl Approx {
             // Splitting could overflow; the exact kernel will decide.
             return Approx { v: a * b, e: f64::INFINITY };
         }
+        if (a == 0.0 && self.e == 0.0) || (b == 0.0 && o.e == 0.0) {
+            // An exact zero factor: the product is exactly zero, however uncertain the
+            // other (the zero columns of rectilinear wrenches stay certain).
+            return Approx::exact(0.0);
+        }
         let (p, err) = two_product(a, b);
         let mut e = a.abs() * o.e + b.abs() * self.e + self.e * o.e + err.abs();
         let inexact = self.e != 0.0 || o.e != 0.0 || err != 0.0;
@@ -118,6 +123,16 @@ impl Approx {
 mod tests {
     use super::*;
     use crate::kernel::Sign;
+
+    #[test]
+    fn an_exact_zero_factor_gives_an_exact_zero() {
+        let uncertain = Approx::with_error(0.1, 1e-17);
+        let z = Approx::exact(0.0).mul(uncertain);
+        assert_eq!((z.v, z.e), (0.0, 0.0));
+        assert_eq!(uncertain.mul(Approx::exact(0.0)).sign(), Some(Sign::Zero));
+        // A zero that is only approximately zero stays uncertain.
+        assert_eq!(Approx::with_error(0.0, 1e-20).mul(uncertain).sign(), None);
+    }
 
     #[test]
     fn exact_integer_computation_has_zero_error() {
