@@ -547,8 +547,8 @@ fn run_walks(
     let max = opts.max_fingers.min(4);
     let mut admitted = KeySet::default();
     let mut ext = ExtMap::default();
-    // Rectilinear parts: two vertices (3.3.3) and a vertex with two edges (3.3.2) from
-    // coordinate comparisons and sorted-list products instead of walks.
+    // Rectilinear parts: every three-finger type from coordinate comparisons instead of
+    // walks (3.3.2 to 3.3.4, three vertices), and the cut of the four-finger walks.
     let rect_small = rect_model.as_ref().zip(rect_classes.as_ref());
     let rect_cut = rect_small.filter(|_| four).map(|(model, classes)| RectCut::new(classes, model));
     let rect_positions = rect_cut.as_ref().map(|_| idx.allowed_before(&allowed));
@@ -594,22 +594,11 @@ fn run_walks(
                     None => pairs.iter().try_for_each(|f| take(f, false))?,
                 }
             } else {
-                let triples = RectVertexEdges::new(classes, model);
-                match tally.as_mut().filter(|_| count_only) {
-                    Some(t) => {
-                        let c = triples.count();
-                        if c > 0 {
-                            t("1v+2e".to_string(), c);
-                        }
-                    }
-                    None => triples.enumerate(&mut |f| {
-                        debug_assert!(model.admits(&f), "{f:?}");
-                        take(&f, false)
-                    })?,
-                }
+                let vertex_edges = RectVertexEdges::new(classes, model);
                 let pair_edges = RectVertexPairEdges::new(classes, model, opts.include_redundant);
                 let vertex_triples = RectVertexTriples::new(model, opts.include_redundant);
-                let routines: [(&str, &dyn TripleRoutine); 2] = [("2v+1e", &pair_edges), ("3v", &vertex_triples)];
+                let routines: [(&str, &dyn TripleRoutine); 3] =
+                    [("1v+2e", &vertex_edges), ("2v+1e", &pair_edges), ("3v", &vertex_triples)];
                 for (name, routine) in routines {
                     match tally.as_mut().filter(|_| count_only) {
                         Some(t) => {

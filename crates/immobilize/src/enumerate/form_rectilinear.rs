@@ -448,9 +448,10 @@ impl<'a> RectVertexEdges<'a> {
         let (c, d) = if ns == N { (2, 1) } else { (1, 2) };
         ((1 - ew) as usize, (5 - ns) as usize, [a_only, b_only], [c, d])
     }
+}
 
-    /// Number of triples.
-    pub fn count(&self) -> u64 {
+impl TripleRoutine for RectVertexEdges<'_> {
+    fn count(&self) -> u64 {
         self.vertices
             .iter()
             .map(|&(_, (ew, y, ns, x))| {
@@ -464,8 +465,9 @@ impl<'a> RectVertexEdges<'a> {
             .sum()
     }
 
-    /// Emits every triple (sorted features), vertex by vertex in index order.
-    pub fn enumerate(&self, emit: &mut dyn FnMut([Feature; 3]) -> std::io::Result<()>) -> std::io::Result<()> {
+    /// Vertex by vertex in index order; none is redundant (two features give at most
+    /// three classes).
+    fn enumerate(&self, emit: &mut dyn FnMut([Feature; 3], bool) -> std::io::Result<()>) -> std::io::Result<()> {
         for &(v, (ew, y, ns, x)) in &self.vertices {
             let (pe, pn, [a_only, b_only], [c, d]) = Self::roles(ew, ns);
             let mut es: [Vec<usize>; 3] = Default::default();
@@ -487,7 +489,7 @@ impl<'a> RectVertexEdges<'a> {
                         for &n in &ns_[side] {
                             let mut f = [Feature::Edge(e), Feature::Edge(n), Feature::Vertex(v)];
                             f.sort();
-                            emit(f)?;
+                            emit(f, false)?;
                         }
                     }
                 }
@@ -1486,7 +1488,7 @@ mod routine_tests {
             }
             let routine = RectVertexEdges::new(&classes, &model);
             let mut got = Vec::new();
-            routine.enumerate(&mut |f| Ok(got.push(f))).unwrap();
+            routine.enumerate(&mut |f, _| Ok(got.push(f))).unwrap();
             assert_eq!(routine.count(), got.len() as u64, "seed {seed}");
             got.sort();
             want.sort();
