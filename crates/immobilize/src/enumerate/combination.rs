@@ -42,6 +42,7 @@ use crate::closure::positive_span::{separating_pair, spans, spans_four, SpanPred
 use crate::kernel::{cross3, cross_nonzero_static, det2, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};
 use crate::part::{Feature, Finger, FingerError, Polygon};
 use crate::wrench::WrenchSet;
+use super::form_rectilinear::RectModel;
 
 /// One force direction of a combination with its torque range.
 #[derive(Clone, Copy)]
@@ -220,6 +221,8 @@ fn decide<R: Ring>(ns: &[Normal<R>]) -> Option<bool> {
 /// combinations an enumerator decides.
 pub struct NormalTable<'a> {
     part: &'a Polygon,
+    /// Rectilinear parts: the coordinate model, for witness placements.
+    rect: Option<RectModel>,
     edges: Vec<Normal<Approx>>,
     /// Indexed by vertex; empty for vertices that are not concave.
     vertices: Vec<Vec<Normal<Approx>>>,
@@ -231,7 +234,7 @@ impl<'a> NormalTable<'a> {
         let vertices = (0..part.len())
             .map(|v| if part.is_concave(v) { normals::<Approx>(part, &[Feature::Vertex(v)]) } else { Vec::new() })
             .collect();
-        NormalTable { part, edges, vertices }
+        NormalTable { part, rect: RectModel::new(part), edges, vertices }
     }
 
     /// [`admits_form_closure`] for validated features, from the table.
@@ -525,11 +528,36 @@ impl NormalTable<'_> {
     /// rounded and nudged to doubles; else the exact rational placement itself.
     pub fn witness(&self, features: &[Feature]) -> Vec<Finger> {
         let confirm = |f: &[Finger]| self.spans_quick(f);
+        if let Some(f) = self.rect_witness(features).filter(|f| confirm(f)) {
+            return f;
+        }
         if let Some(f) = self.float_witness(features, &confirm) {
             return f;
         }
         let exact = form_closure_witness(self.part, features).expect("admitted combination has a witness");
         round_to_doubles(&exact, &confirm).unwrap_or(exact)
+    }
+
+    /// Rectilinear parts: the placement of [`RectModel::placement`] as fingers (the
+    /// caller confirms it exactly), when every edge parameter lands strictly inside.
+    fn rect_witness(&self, features: &[Feature]) -> Option<Vec<Finger>> {
+        let at = self.rect.as_ref()?.placement(features)?;
+        let mut fingers = Vec::with_capacity(features.len());
+        for (i, &f) in features.iter().enumerate() {
+            fingers.push(match f {
+                Feature::Vertex(v) => Finger::Vertex { vertex: v },
+                Feature::Edge(e) => {
+                    let (a, b) = self.part.edge(e);
+                    let axis = if a[0] == b[0] { 1 } else { 0 };
+                    let t = (at[i] - a[axis]) / (b[axis] - a[axis]);
+                    if !(t > 0.0 && t < 1.0) {
+                        return None;
+                    }
+                    Finger::Edge { edge: e, t: ExactParam::from_f64(t).ok()? }
+                }
+            });
+        }
+        Some(fingers)
     }
 
     /// Exactly: do the frictionless wrenches of `fingers` positively span? Decided on

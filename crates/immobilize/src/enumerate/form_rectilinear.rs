@@ -189,6 +189,62 @@ impl RectModel {
         }
         decide(&c[..len])
     }
+
+    /// A placement of the fingers of `ms` (a multiset) in form closure: per entry, the
+    /// coordinate of an edge finger along its edge (unused for vertices), or `None` when
+    /// `ms` is not admitted. The edge fingers are fixed one at a time at the middle of a
+    /// slot between the ends of the other contacts on their axis: every point of such a
+    /// slot compares alike with every other contact's placements, so one slot that
+    /// keeps the rest feasible always exists (the comparisons are strict).
+    pub fn placement(&self, ms: &[Feature]) -> Option<[f64; 4]> {
+        let mut c = [(0u8, 0.0, 0.0); 8];
+        let mut at = [usize::MAX; 4];
+        let mut len = 0;
+        for (i, &f) in ms.iter().enumerate().take(4) {
+            let (cs, l) = self.contacts(f);
+            if matches!(f, Feature::Edge(_)) {
+                at[i] = len;
+            }
+            c[len..len + l].copy_from_slice(&cs[..l]);
+            len += l;
+        }
+        if ms.len() > 4 || !decide(&c[..len]) {
+            return None;
+        }
+        let mut out = [0.0; 4];
+        for i in 0..ms.len() {
+            let k = at[i];
+            if k == usize::MAX {
+                continue;
+            }
+            let (class, lo, hi) = c[k];
+            let mut ts = [0.0; 18];
+            let (mut n, axis) = (2, class <= W);
+            ts[0] = lo;
+            ts[1] = hi;
+            for (j, &(kj, a, b)) in c[..len].iter().enumerate() {
+                if j != k && (kj <= W) == axis {
+                    for t in [a, b] {
+                        if lo < t && t < hi {
+                            ts[n] = t;
+                            n += 1;
+                        }
+                    }
+                }
+            }
+            ts[..n].sort_by(f64::total_cmp);
+            let fixed = ts[..n].windows(2).find_map(|w| {
+                let m = w[0] + (w[1] - w[0]) * 0.5;
+                if !(w[0] < m && m < w[1]) {
+                    return None;
+                }
+                c[k] = (class, m, m);
+                decide(&c[..len]).then_some(m)
+            });
+            out[i] = fixed?;
+        }
+        Some(out)
+    }
 }
 
 /// The decision of [`RectModel`] on contacts (class, lower end, upper end; a point has
@@ -1447,6 +1503,22 @@ pub(crate) mod tests {
                 for ms in &all {
                     let want = table.admits(ms);
                     assert_eq!(model.admits(ms), want, "part {i}: {ms:?}");
+                    // A placement exists exactly for the admitted ones, and its point
+                    // contacts hold.
+                    let at = model.placement(ms);
+                    assert_eq!(at.is_some(), want, "part {i}: {ms:?}");
+                    if let Some(at) = at {
+                        let mut c = Vec::new();
+                        for (j, &f) in ms.iter().enumerate() {
+                            let (cs, l) = model.contacts(f);
+                            for &(k, lo, hi) in &cs[..l] {
+                                let x = if matches!(f, Feature::Edge(_)) { at[j] } else { lo };
+                                assert!(lo <= x && x <= hi, "part {i}: {ms:?}");
+                                c.push((k, x, x));
+                            }
+                        }
+                        assert!(decide(&c), "part {i}: {ms:?} at {at:?}");
+                    }
                     kinds[want as usize] += 1;
                 }
             }
