@@ -237,6 +237,11 @@ impl<'a> NormalTable<'a> {
         NormalTable { part, rect: RectModel::new(part), edges, vertices }
     }
 
+    /// The coordinate model of a rectilinear part (`None` for other parts).
+    pub fn rect_model(&self) -> Option<&RectModel> {
+        self.rect.as_ref()
+    }
+
     /// [`admits_form_closure`] for validated features, from the table.
     pub fn admits(&self, features: &[Feature]) -> bool {
         let mut buf = [self.edges[0]; 8];

@@ -50,7 +50,7 @@ use super::combination::NormalTable;
 use super::form_four_edges::{count_four_edges, enumerate_four_edges, per_edge_four_edges, EdgeTriples};
 use super::form_rectilinear::{
     count_rectilinear_four_edges, enumerate_rectilinear_four_edges, per_edge_rectilinear_four_edges, RectClasses,
-    rectilinear_vertex_pairs, RectModel, RectProducts, RectVertexEdges, RectVertexPairEdges, RectVertexTriples, TripleRoutine, RectCut,
+    rectilinear_vertex_pairs, RectProducts, RectVertexEdges, RectVertexPairEdges, RectVertexTriples, TripleRoutine, RectCut,
 };
 use super::form_walk::{add_extensions, key, plans, AngularIndex, ExtMap, Found, Hit, ItemTable, KeySet, Walker};
 use crate::part::{Feature, Finger, Polygon};
@@ -540,8 +540,8 @@ fn run_walks(
     // Witnesses are built in parallel, a batch at a time, and emitted in order.
     let mut batch = WitnessBatch::new(table, opts.witnesses);
     let mut emit = |g: FormGrasp| batch.push(g, &mut outer);
-    let rect_model = RectModel::new(part);
-    let ties = rect_model.as_ref().map(|m| m.ties());
+    let rect_model = table.rect_model();
+    let ties = rect_model.map(|m| m.ties());
     let idx = AngularIndex::new(part, table, ties.as_deref());
     let items = if opts.bit_tables { ItemTable::new(part, table, &idx) } else { None };
     let max = opts.max_fingers.min(4);
@@ -549,7 +549,7 @@ fn run_walks(
     let mut ext = ExtMap::default();
     // Rectilinear parts: every three-finger type from coordinate comparisons instead of
     // walks (3.3.2 to 3.3.4, three vertices), and the cut of the four-finger walks.
-    let rect_small = rect_model.as_ref().zip(rect_classes.as_ref());
+    let rect_small = rect_model.zip(rect_classes.as_ref());
     let rect_cut = rect_small.filter(|_| four).map(|(model, classes)| RectCut::new(classes, model));
     let rect_positions = rect_cut.as_ref().map(|_| idx.allowed_before(&allowed));
     let by_rect = |nv: usize, ne: usize| rect_small.is_some() && matches!((nv, ne), (2, 0) | (1, 2) | (2, 1) | (3, 0));

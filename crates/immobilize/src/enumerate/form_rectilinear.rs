@@ -60,6 +60,14 @@ impl RectClasses {
     }
 }
 
+impl RectClasses {
+    /// Per class (E, W, N, S): its edges in the order of their lower ends, with the
+    /// merge-sort tree of their upper ends.
+    fn trees(&self) -> [RangeTree; 4] {
+        [&self.e, &self.w, &self.n, &self.s].map(|s| RangeTree::new(s.iter().map(|x| (x.lo, x.hi, x.edge)).collect()))
+    }
+}
+
 /// The class (0 = E, 1 = W, 2 = N, 3 = S) of edge `i` of a rectilinear part and its
 /// open interval along its own direction (y for E and W, x for N and S).
 fn edge_class(part: &Polygon, i: usize) -> (u8, Span) {
@@ -771,7 +779,7 @@ pub struct RectVertexPairEdges {
 
 impl RectVertexPairEdges {
     pub fn new(c: &RectClasses, m: &RectModel, include_redundant: bool) -> RectVertexPairEdges {
-        let classes = [&c.e, &c.w, &c.n, &c.s].map(|s| RangeTree::new(s.iter().map(|x| (x.lo, x.hi, x.edge)).collect()));
+        let classes = c.trees();
         RectVertexPairEdges { classes, vertices: m.concave(), include_redundant }
     }
 
@@ -1183,7 +1191,7 @@ impl<'a> RectCut<'a> {
 
     pub fn new(c: &RectClasses, model: &'a RectModel) -> RectCut<'a> {
         let lists = [&c.e, &c.w, &c.n, &c.s];
-        let edges = lists.map(|s| RangeTree::new(s.iter().map(|x| (x.lo, x.hi, x.edge)).collect()));
+        let edges = c.trees();
         let vertices = model.concave();
         let mut providers: [Vec<Feature>; 4] = Default::default();
         for (k, l) in lists.iter().enumerate() {

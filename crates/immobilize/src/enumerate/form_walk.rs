@@ -449,7 +449,6 @@ impl AngularIndex {
         Frame { start: 0, lower: p, covered: false, end0, threshold }
     }
 
-    #[inline]
     /// Per sorted position: how many allowed edges of its direction come before it.
     pub fn allowed_before(&self, allowed: &[bool]) -> Vec<usize> {
         let mut out = vec![0; self.n];
@@ -459,6 +458,7 @@ impl AngularIndex {
         out
     }
 
+    #[inline]
     pub fn edge_at(&self, fr: &Frame, rot: usize) -> usize {
         let p = rot + fr.start;
         self.order[if p >= self.n { p - self.n } else { p }]
@@ -1001,7 +1001,7 @@ impl Walker<'_> {
     ) {
         let idx = self.idx;
         let n = self.part.len();
-        let pos = self.rect_positions.as_deref().expect("rectilinear positions");
+        let pos = self.rect_positions.expect("rectilinear positions");
         let mut total = 0;
         let mut rot = lo;
         while rot < hi {
