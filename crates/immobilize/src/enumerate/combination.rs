@@ -533,7 +533,7 @@ impl NormalTable<'_> {
     /// rounded and nudged to doubles; else the exact rational placement itself.
     pub fn witness(&self, features: &[Feature]) -> Vec<Finger> {
         let confirm = |f: &[Finger]| self.spans_quick(f);
-        if let Some(f) = self.rect_witness(features).filter(|f| confirm(f)) {
+        if let Some(f) = self.rect_witness(features) {
             return f;
         }
         if let Some(f) = self.float_witness(features, &confirm) {
@@ -543,26 +543,34 @@ impl NormalTable<'_> {
         round_to_doubles(&exact, &confirm).unwrap_or(exact)
     }
 
-    /// Rectilinear parts: the placement of [`RectModel::placement`] as fingers (the
-    /// caller confirms it exactly), when every edge parameter lands strictly inside.
+    /// Rectilinear parts: the placement of [`RectModel::placement`] as fingers, when
+    /// every edge parameter lands strictly inside and the fingers hold exactly: decided
+    /// by [`RectModel::holds_at`] on the coordinates, by the wrench test when its filter
+    /// cannot order two contacts.
     fn rect_witness(&self, features: &[Feature]) -> Option<Vec<Finger>> {
-        let at = self.rect.as_ref()?.placement(features)?;
+        let model = self.rect.as_ref()?;
+        let at = model.placement(features)?;
+        let mut ts = [0.0; 4];
+        for (i, &f) in features.iter().enumerate() {
+            if let Feature::Edge(e) = f {
+                let (a, b) = self.part.edge(e);
+                let axis = if a[0] == b[0] { 1 } else { 0 };
+                let t = (at[i] - a[axis]) / (b[axis] - a[axis]);
+                if !(t > 0.0 && t < 1.0) {
+                    return None;
+                }
+                ts[i] = t;
+            }
+        }
         let mut fingers = Vec::with_capacity(features.len());
         for (i, &f) in features.iter().enumerate() {
             fingers.push(match f {
                 Feature::Vertex(v) => Finger::Vertex { vertex: v },
-                Feature::Edge(e) => {
-                    let (a, b) = self.part.edge(e);
-                    let axis = if a[0] == b[0] { 1 } else { 0 };
-                    let t = (at[i] - a[axis]) / (b[axis] - a[axis]);
-                    if !(t > 0.0 && t < 1.0) {
-                        return None;
-                    }
-                    Finger::Edge { edge: e, t: ExactParam::from_f64(t).ok()? }
-                }
+                Feature::Edge(e) => Finger::Edge { edge: e, t: ExactParam::from_f64(ts[i]).ok()? },
             });
         }
-        Some(fingers)
+        let holds = model.holds_at(self.part, features, &ts[..features.len()]);
+        holds.unwrap_or_else(|| self.spans_quick(&fingers)).then_some(fingers)
     }
 
     /// Exactly: do the frictionless wrenches of `fingers` positively span? Decided on

@@ -253,6 +253,60 @@ impl RectModel {
         }
         Some(out)
     }
+
+    /// Exactly: do the fingers of `ms` (a multiset, at most four entries), the edge
+    /// fingers at parameter `ts[i]` of `part.edge(e)` (exact doubles, the records' `t`),
+    /// hold the part in form closure? The contacts are points, so this is [`decide`] on
+    /// their coordinates: an edge finger's is `a + t (b - a)`, a rational, filtered here.
+    /// `None` when the filter cannot order two contacts on one axis; the caller then
+    /// asks the wrench test.
+    ///
+    /// When every difference of two coordinates on an axis has a certified sign, the
+    /// doubles compare as the exact coordinates do (the rounded difference of two doubles
+    /// has the sign of their exact difference), so `decide` on the doubles is exact.
+    pub fn holds_at(&self, part: &Polygon, ms: &[Feature], ts: &[f64]) -> Option<bool> {
+        use crate::kernel::{Approx, Sign};
+        let mut c = [(0u8, 0.0, 0.0); 8];
+        let mut at = [Approx::exact(0.0); 8];
+        let mut len = 0;
+        for (i, &f) in ms.iter().enumerate().take(4) {
+            let (cs, l) = self.contacts(f);
+            match f {
+                Feature::Edge(e) => {
+                    let (a, b) = part.edge(e);
+                    let axis = if cs[0].0 <= W { 1 } else { 0 };
+                    let (a, b, t) = (Approx::exact(a[axis]), Approx::exact(b[axis]), Approx::exact(ts[i]));
+                    let p = a.add(t.mul(b.add(a.neg())));
+                    if !p.v.is_finite() || !p.e.is_finite() {
+                        return None;
+                    }
+                    at[len] = p;
+                    c[len] = (cs[0].0, p.v, p.v);
+                }
+                Feature::Vertex(_) => {
+                    at[len] = Approx::exact(cs[0].1);
+                    at[len + 1] = Approx::exact(cs[1].1);
+                    c[len..len + 2].copy_from_slice(&cs);
+                }
+            }
+            len += l;
+        }
+        if ms.len() > 4 {
+            return None;
+        }
+        for i in 0..len {
+            for j in i + 1..len {
+                let same_axis = (c[i].0 <= W) == (c[j].0 <= W);
+                if same_axis && (at[i].e > 0.0 || at[j].e > 0.0) {
+                    match at[i].add(at[j].neg()).sign() {
+                        Some(Sign::Positive | Sign::Negative) => {}
+                        _ => return None,
+                    }
+                }
+            }
+        }
+        Some(decide(&c[..len]))
+    }
 }
 
 /// The decision of [`RectModel`] on contacts (class, lower end, upper end; a point has
@@ -1532,6 +1586,71 @@ pub(crate) mod tests {
             }
         }
         assert!(kinds[0] > 1000 && kinds[1] > 1000, "{kinds:?}");
+    }
+
+    /// `holds_at` against the exact wrench test of `check_grasp`, on placements that
+    /// land on, next to and between the other contacts' coordinates, on integer parts and
+    /// on the same parts moved to coordinates that are not small integers (so that
+    /// `a + t (b - a)` is rarely a double).
+    #[test]
+    fn placed_fingers_hold_as_the_wrench_test_says() {
+        use crate::closure::{check_grasp, CheckOptions};
+        use crate::part::Finger;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let mut seen = [0usize; 3]; // undecided, holds, does not hold
+        for seed in 0..30u64 {
+            let base = random_rectilinear(500 + seed, 3 + seed as usize % 5);
+            let part = if seed % 2 == 0 {
+                base
+            } else {
+                let v = (0..base.len()).map(|i| base.vertex(i).map(|x| x * 0.7 + 123.456)).collect();
+                Polygon::new(v).unwrap()
+            };
+            let model = RectModel::new(&part).unwrap();
+            let mut pool: Vec<Feature> = (0..part.len()).flat_map(|e| [Feature::Edge(e), Feature::Edge(e)]).collect();
+            pool.extend(part.concave_vertices().into_iter().map(Feature::Vertex));
+            let coords: Vec<f64> = (0..part.len()).flat_map(|i| part.vertex(i)).collect();
+            let mut all = Vec::new();
+            multisets(&pool, 4, 0, &mut Vec::new(), &mut all);
+            multisets(&pool, 3, 0, &mut Vec::new(), &mut all);
+            for ms in all.iter().filter(|ms| model.admits(ms)) {
+                for _ in 0..2 {
+                    let mut ts = [0.0; 4];
+                    let mut fingers = Vec::new();
+                    for (i, &f) in ms.iter().enumerate() {
+                        fingers.push(match f {
+                            Feature::Vertex(v) => Finger::Vertex { vertex: v },
+                            Feature::Edge(e) => {
+                                let (a, b) = part.edge(e);
+                                let axis = if a[0] == b[0] { 1 } else { 0 };
+                                let c = coords[rng.gen_range(0..coords.len())];
+                                let mut t = (c - a[axis]) / (b[axis] - a[axis]);
+                                match rng.gen_range(0..4) {
+                                    0 => t = rng.gen_range(0.0..1.0),
+                                    1 => t = t.next_up(),
+                                    2 => t = t.next_down(),
+                                    _ => {}
+                                }
+                                if !(t > 0.0 && t < 1.0) {
+                                    t = 0.5;
+                                }
+                                ts[i] = t;
+                                Finger::Edge { edge: e, t: crate::kernel::ExactParam::from_f64(t).unwrap() }
+                            }
+                        });
+                    }
+                    let want = check_grasp(&part, &fingers, None, CheckOptions::default()).unwrap().form_closure;
+                    match model.holds_at(&part, ms, &ts[..ms.len()]) {
+                        None => seen[0] += 1,
+                        Some(got) => {
+                            assert_eq!(got, want, "seed {seed}: {fingers:?}");
+                            seen[if got { 1 } else { 2 }] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(seen.iter().all(|&s| s > 100), "{seen:?}");
     }
 }
 

@@ -188,6 +188,23 @@ fn num_again(out: &mut Vec<u8>, x: f64, prev: &mut Option<(u64, usize, usize)>) 
 }
 
 fn uint(out: &mut Vec<u8>, mut x: usize) {
+    // Feature indices and finger counts are mostly short: push their digits directly
+    // (a slice copy of one to three bytes is a call to memcpy).
+    if x < 10 {
+        out.push(b'0' + x as u8);
+        return;
+    }
+    if x < 100 {
+        out.push(b'0' + (x / 10) as u8);
+        out.push(b'0' + (x % 10) as u8);
+        return;
+    }
+    if x < 1000 {
+        out.push(b'0' + (x / 100) as u8);
+        out.push(b'0' + (x / 10 % 10) as u8);
+        out.push(b'0' + (x % 10) as u8);
+        return;
+    }
     let mut digits = [0u8; 20];
     let mut i = digits.len();
     loop {
@@ -533,7 +550,18 @@ impl<W: Write> RecordWriter<W> {
 
 #[cfg(test)]
 mod tests {
-    use super::num;
+    use super::{num, uint};
+
+    #[test]
+    fn uint_writes_the_decimal_digits() {
+        let mut xs: Vec<usize> = (0..2100).collect();
+        xs.extend([9_999, 10_000, 65_535, 1 << 32, usize::MAX]);
+        for x in xs {
+            let mut out = b"x".to_vec();
+            uint(&mut out, x);
+            assert_eq!(out, format!("x{x}").into_bytes());
+        }
+    }
 
     #[test]
     fn repeated_parameters_are_written_like_the_others() {
