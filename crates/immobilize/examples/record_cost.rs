@@ -33,8 +33,23 @@ fn star(n: usize) -> Polygon {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let n: usize = args[2].parse().unwrap();
-    let part = if args[1] == "comb" { comb(n) } else { star(n) };
+    let n: usize = args[2].parse().unwrap_or(0);
+    let part = match args[1].as_str() {
+        "comb" => comb(n),
+        "star" => star(n),
+        // `file PATH`: one vertex `x y` per line (e.g. a staircase written by benchmarks/parts.py)
+        _ => Polygon::new(
+            std::fs::read_to_string(&args[2])
+                .unwrap()
+                .lines()
+                .map(|l| {
+                    let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                    [v[0], v[1]]
+                })
+                .collect(),
+        )
+        .unwrap(),
+    };
     let time = |label: &str, witnesses: bool, sink: u8| {
         let t0 = Instant::now();
         let mut count = 0u64;

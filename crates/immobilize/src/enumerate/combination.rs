@@ -543,13 +543,22 @@ impl NormalTable<'_> {
         round_to_doubles(&exact, &confirm).unwrap_or(exact)
     }
 
-    /// Rectilinear parts: the placement of [`RectModel::placement`] as fingers, when
-    /// every edge parameter lands strictly inside and the fingers hold exactly: decided
-    /// by [`RectModel::holds_at`] on the coordinates, by the wrench test when its filter
-    /// cannot order two contacts.
+    /// Rectilinear parts: the placement of [`RectModel::extreme_placement`], else of
+    /// [`RectModel::placement`], as fingers, when every edge parameter lands strictly
+    /// inside and the fingers hold exactly.
     fn rect_witness(&self, features: &[Feature]) -> Option<Vec<Finger>> {
         let model = self.rect.as_ref()?;
+        if let Some(f) = model.extreme_placement(features).and_then(|at| self.rect_fingers(model, features, &at, false)) {
+            return Some(f);
+        }
         let at = model.placement(features)?;
+        self.rect_fingers(model, features, &at, true)
+    }
+
+    /// The fingers at the coordinates `at` of a rectilinear placement, when they hold:
+    /// decided by [`RectModel::holds_at`] on the coordinates, and when its filter cannot
+    /// order two contacts, by the wrench test (`wrench_test`) or not at all.
+    fn rect_fingers(&self, model: &RectModel, features: &[Feature], at: &[f64; 4], wrench_test: bool) -> Option<Vec<Finger>> {
         let mut ts = [0.0; 4];
         for (i, &f) in features.iter().enumerate() {
             if let Feature::Edge(e) = f {
@@ -569,8 +578,11 @@ impl NormalTable<'_> {
                 Feature::Edge(e) => Finger::Edge { edge: e, t: ExactParam::from_f64(ts[i]).ok()? },
             });
         }
-        let holds = model.holds_at(self.part, features, &ts[..features.len()]);
-        holds.unwrap_or_else(|| self.spans_quick(&fingers)).then_some(fingers)
+        let holds = match model.holds_at(self.part, features, &ts[..features.len()]) {
+            Some(h) => h,
+            None => wrench_test && self.spans_quick(&fingers),
+        };
+        holds.then_some(fingers)
     }
 
     /// Exactly: do the frictionless wrenches of `fingers` positively span? Decided on

@@ -254,6 +254,69 @@ impl RectModel {
         Some(out)
     }
 
+    /// The placement of [`RectModel::placement`] in one pass, without a decision per
+    /// finger, for multisets held by `A and D` or `B and C` (see [`RectModel`]): each edge
+    /// finger goes to the top or the bottom slot of its edge (three quarters up the top
+    /// slot, a quarter up the bottom one), the classes of the pair that must lie above
+    /// up, the others down. Then the contact of a class with the highest upper end lies
+    /// above the one of the other class with the lowest lower end, whenever the upper end
+    /// is above the lower end (the two slots are the same slot or apart), so the fingers
+    /// hold. `None` for other multisets and for doubled edges (the two fingers would
+    /// meet); the caller confirms the placement exactly all the same.
+    pub fn extreme_placement(&self, ms: &[Feature]) -> Option<[f64; 4]> {
+        if ms.len() > 4 || ms.windows(2).any(|w| w[0] == w[1] && matches!(w[0], Feature::Edge(_))) {
+            return None;
+        }
+        let mut c = [(0u8, 0.0, 0.0); 8];
+        let mut at = [usize::MAX; 4];
+        let mut len = 0;
+        let mut top = [f64::NEG_INFINITY; 4];
+        let mut bottom = [f64::INFINITY; 4];
+        for (i, &f) in ms.iter().enumerate() {
+            let (cs, l) = self.contacts(f);
+            if matches!(f, Feature::Edge(_)) {
+                at[i] = len;
+            }
+            for &(k, lo, hi) in &cs[..l] {
+                top[k as usize] = top[k as usize].max(hi);
+                bottom[k as usize] = bottom[k as usize].min(lo);
+            }
+            c[len..len + l].copy_from_slice(&cs[..l]);
+            len += l;
+        }
+        let (e, w, n, s) = (E as usize, W as usize, N as usize, S as usize);
+        let up = if top[e] > bottom[w] && top[n] > bottom[s] {
+            [true, false, true, false] // A: E above W, D: N above S
+        } else if top[w] > bottom[e] && top[s] > bottom[n] {
+            [false, true, false, true] // B: W above E, C: S right of N
+        } else {
+            return None;
+        };
+        let mut out = [0.0; 4];
+        for i in 0..ms.len() {
+            let k = at[i];
+            if k == usize::MAX {
+                continue;
+            }
+            let (class, lo, hi) = c[k];
+            let axis = class <= W;
+            let ends = c[..len].iter().enumerate().filter(|&(j, x)| j != k && (x.0 <= W) == axis);
+            let ends = ends.flat_map(|(_, x)| [x.1, x.2]).filter(|&t| lo < t && t < hi);
+            let x = if up[class as usize] {
+                let below = ends.fold(lo, f64::max);
+                below + (hi - below) * 0.75
+            } else {
+                let above = ends.fold(hi, f64::min);
+                lo + (above - lo) * 0.25
+            };
+            if !(lo < x && x < hi) {
+                return None;
+            }
+            out[i] = x;
+        }
+        Some(out)
+    }
+
     /// Exactly: do the fingers of `ms` (a multiset, at most four entries), the edge
     /// fingers at parameter `ts[i]` of `part.edge(e)` (exact doubles, the records' `t`),
     /// hold the part in form closure? The contacts are points, so this is [`decide`] on
@@ -981,6 +1044,12 @@ impl BoxCounts {
         let (i0, i1) = x.positions(&self.xs, |&t| t);
         let (j0, j1) = y.positions(&self.ys, |&t| t);
         let w = self.ys.len() + 1;
+        self.in_ranks(i0, i1, j0, j1, w)
+    }
+
+    /// Points with x rank in `i0..i1` and y rank in `j0..j1` (`w`: the row width).
+    #[inline]
+    fn in_ranks(&self, i0: usize, i1: usize, j0: usize, j1: usize, w: usize) -> u64 {
         let p = |i: usize, j: usize| self.prefix[i * w + j] as u64;
         p(i1, j1) + p(i0, j0) - p(i0, j1) - p(i1, j0)
     }
@@ -1015,6 +1084,32 @@ impl KindPoints {
         self.trees[k].len()
     }
 
+    /// Calls `f(x, y)` for the boxes of the grid `xs` times `ys` (x outer) that hold a
+    /// vertex of kind `k`, until `f` returns false; false then. With tables, the ranks
+    /// of each slot are searched once per grid, not once per box.
+    fn each_occupied(&self, k: usize, xs: &[Slot], ys: &[Slot], f: &mut dyn FnMut(Slot, Slot) -> bool) -> bool {
+        let Some(t) = self.tables.as_ref().map(|t| &t[k]) else {
+            return xs.iter().all(|&x| ys.iter().all(|&y| self.count(k, x, y) == 0 || f(x, y)));
+        };
+        let w = t.ys.len() + 1;
+        let mut rows = [(0usize, 0usize); 17];
+        for (r, y) in rows.iter_mut().zip(ys) {
+            *r = y.positions(&t.ys, |&v| v);
+        }
+        for &x in xs {
+            let (i0, i1) = x.positions(&t.xs, |&v| v);
+            if i0 == i1 {
+                continue;
+            }
+            for (&(j0, j1), &y) in rows.iter().zip(ys) {
+                if j0 < j1 && t.in_ranks(i0, i1, j0, j1, w) > 0 && !f(x, y) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
     /// How many vertices of kind `k` lie in the box `x` times `y`.
     fn count(&self, k: usize, x: Slot, y: Slot) -> u64 {
         match &self.tables {
@@ -1024,6 +1119,77 @@ impl KindPoints {
                 self.trees[k].count(p, q, y)
             }
         }
+    }
+}
+
+/// The edges completing a three-feature prefix `P` minimally ([`RectCut::last_edges`]).
+/// An edge completes it iff it meets a slot where `P + x` holds and no slot where some
+/// `P - p + x` does (form closure is monotone: those slots are among the former). The
+/// slots and their decisions are made once per class, on the first count of the class.
+pub(crate) struct LastEdges<'a> {
+    cut: &'a RectCut<'a>,
+    c: [(u8, f64, f64); 8],
+    len: usize,
+    subs: Subs,
+    holds: bool,
+    /// Per class: thresholds, how many, slots, and per slot `P + x` holds (`g`) and some
+    /// `P - p + x` holds (`u`).
+    #[allow(clippy::type_complexity)]
+    classes: [Option<([f64; 16], usize, usize, [bool; 17], [bool; 17])>; 4],
+}
+
+impl LastEdges<'_> {
+    /// How many allowed edges of class `k` at positions `i..j` of the class's lower-end
+    /// order complete the prefix minimally.
+    pub(crate) fn count(&mut self, k: u8, i: usize, j: usize) -> u64 {
+        if self.holds || i >= j {
+            return 0;
+        }
+        let (c, subs) = (&self.c[..self.len], &self.subs);
+        let (ts, nt, ns, g, u) = self.classes[k as usize].get_or_insert_with(|| {
+            let (ts, nt) = thresholds(c, k);
+            let (slots, ns) = slots_of(&ts[..nt], true);
+            let mut g = [false; 17];
+            let mut u = [false; 17];
+            for s in 0..ns {
+                let x = [slots[s].contact(k)];
+                g[s] = decide_with(c, &x);
+                u[s] = g[s] && subs.iter().any(|(sc, sl)| decide_with(&sc[..*sl], &x));
+            }
+            (ts, nt, ns, g, u)
+        });
+        let (ts, nt, ns) = (&ts[..*nt], *nt, *ns);
+        let edges = &self.cut.edges[k as usize];
+        let mut total = 0;
+        for f in 0..ns {
+            let a = if f == 0 { 0 } else { edges.below(ts[f - 1]) };
+            let b = if f == nt { edges.len() } else { edges.below(ts[f]) };
+            let (a, b) = (a.max(i), b.min(j));
+            if a >= b || u[f] {
+                continue;
+            }
+            let mut r1 = f;
+            while r1 + 1 < ns && !u[r1 + 1] {
+                r1 += 1;
+            }
+            let Some(smin) = (f..=r1).find(|&s| g[s]) else { continue };
+            let lower = if smin > f { ts[smin - 1] } else { f64::NEG_INFINITY };
+            let upper = if r1 + 1 < ns { ts[r1] } else { f64::INFINITY };
+            total += edges.count_hi(a, b, lower, upper);
+        }
+        total
+    }
+}
+
+/// The contacts of the sub-multisets `prefix - p` of [`RectCut::with_subs`].
+struct Subs {
+    c: [([(u8, f64, f64); 8], usize); 4],
+    len: usize,
+}
+
+impl Subs {
+    fn iter(&self) -> impl Iterator<Item = &([(u8, f64, f64); 8], usize)> {
+        self.c[..self.len].iter()
     }
 }
 
@@ -1230,7 +1396,7 @@ fn thresholds(c: &[(u8, f64, f64)], k: u8) -> ([f64; 16], usize) {
 ///
 /// The same slots give the walks' last feature: the vertices and edges that complete a
 /// prefix of three features minimally ([`RectCut::minimal_vertex_boxes`],
-/// [`RectCut::count_minimal_edges`]).
+/// [`RectCut::last_edges`]).
 pub struct RectCut<'a> {
     model: &'a RectModel,
     edges: [RangeTree; 4],
@@ -1322,29 +1488,31 @@ impl<'a> RectCut<'a> {
             if self.points.len(kd) == 0 {
                 continue;
             }
-            for &x in &xs[..nxs] {
-                for &y in &ys[..nys] {
-                    if self.points.count(kd, x, y) > 0 && !f((kd, x, y), [y.contact(ew), x.contact(ns)]) {
-                        return false;
-                    }
-                }
+            if !self.points.each_occupied(kd, &xs[..nxs], &ys[..nys], &mut |x, y| f((kd, x, y), [y.contact(ew), x.contact(ns)])) {
+                return false;
             }
         }
         true
     }
 
-    /// The contacts of `prefix` and of each `prefix - p` (one per distinct `p`), and
-    /// whether `prefix` itself holds.
+    /// The contacts of `prefix` (at most four features) and of each `prefix - p` (one
+    /// per distinct `p`), and whether `prefix` itself holds. No allocation: this runs
+    /// once per prefix of the walks.
     #[allow(clippy::type_complexity)]
-    fn with_subs(&self, prefix: &[Feature]) -> (([(u8, f64, f64); 8], usize), Vec<([(u8, f64, f64); 8], usize)>, bool) {
+    fn with_subs(&self, prefix: &[Feature]) -> (([(u8, f64, f64); 8], usize), Subs, bool) {
         let (c, len) = self.contacts(prefix);
-        let subs = (0..prefix.len())
-            .filter(|&d| !prefix[..d].contains(&prefix[d]))
-            .map(|d| {
-                let rest: Vec<Feature> = (0..prefix.len()).filter(|&i| i != d).map(|i| prefix[i]).collect();
-                self.contacts(&rest)
-            })
-            .collect();
+        let mut subs = Subs { c: [([(0u8, 0.0, 0.0); 8], 0); 4], len: 0 };
+        for d in (0..prefix.len()).filter(|&d| !prefix[..d].contains(&prefix[d])) {
+            let mut rest = [Feature::Edge(0); 4];
+            let mut r = 0;
+            for (i, &f) in prefix.iter().enumerate().filter(|&(i, _)| i != d) {
+                debug_assert!(i < 4);
+                rest[r] = f;
+                r += 1;
+            }
+            subs.c[subs.len] = self.contacts(&rest[..r]);
+            subs.len += 1;
+        }
         ((c, len), subs, decide(&c[..len]))
     }
 
@@ -1384,43 +1552,17 @@ impl<'a> RectCut<'a> {
     }
 
     /// How many allowed edges of class `k` at positions `i..j` of the class's lower-end
-    /// order complete the three features of `prefix` minimally. The edges complete it iff
-    /// they meet a slot where `prefix + x` holds and no slot where some `prefix - p + x`
-    /// does (form closure is monotone: those slots are among the former).
+    /// order complete the three features of `prefix` minimally (see [`LastEdges`]).
+    #[cfg(test)]
     pub(crate) fn count_minimal_edges(&self, prefix: &[Feature], k: u8, i: usize, j: usize) -> u64 {
+        self.last_edges(prefix).count(k, i, j)
+    }
+
+    /// The minimal completions of the three features of `prefix` by one edge, counted
+    /// class by class and range by range without visiting an edge.
+    pub(crate) fn last_edges(&self, prefix: &[Feature]) -> LastEdges<'_> {
         let ((c, len), subs, holds) = self.with_subs(prefix);
-        if holds || i >= j {
-            return 0;
-        }
-        let (ts, nt) = thresholds(&c[..len], k);
-        let ts = &ts[..nt];
-        let (slots, ns) = slots_of(ts, true);
-        let mut g = [false; 17];
-        let mut u = [false; 17];
-        for s in 0..ns {
-            let x = [slots[s].contact(k)];
-            g[s] = decide_with(&c[..len], &x);
-            u[s] = g[s] && subs.iter().any(|(sc, sl)| decide_with(&sc[..*sl], &x));
-        }
-        let edges = &self.edges[k as usize];
-        let mut total = 0;
-        for f in 0..ns {
-            let a = if f == 0 { 0 } else { edges.below(ts[f - 1]) };
-            let b = if f == nt { edges.len() } else { edges.below(ts[f]) };
-            let (a, b) = (a.max(i), b.min(j));
-            if a >= b || u[f] {
-                continue;
-            }
-            let mut r1 = f;
-            while r1 + 1 < ns && !u[r1 + 1] {
-                r1 += 1;
-            }
-            let Some(smin) = (f..=r1).find(|&s| g[s]) else { continue };
-            let lower = if smin > f { ts[smin - 1] } else { f64::NEG_INFINITY };
-            let upper = if r1 + 1 < ns { ts[r1] } else { f64::INFINITY };
-            total += edges.count_hi(a, b, lower, upper);
-        }
-        total
+        LastEdges { cut: self, c, len, subs, holds, classes: [None; 4] }
     }
 
     /// Does `prefix + x` hold while no proper sub-multiset does (`prefix` of three)?
@@ -1554,6 +1696,7 @@ pub(crate) mod tests {
         parts.push(Polygon::new(comb.clone()).unwrap());
         parts.push(Polygon::new(comb.into_iter().rev().collect()).unwrap());
         let mut kinds = [0u64; 2];
+        let mut extreme = 0u64;
         for (i, part) in parts.iter().enumerate() {
             let model = RectModel::new(part).expect("rectilinear");
             let table = NormalTable::new(part);
@@ -1581,11 +1724,27 @@ pub(crate) mod tests {
                         }
                         assert!(decide(&c), "part {i}: {ms:?} at {at:?}");
                     }
+                    // The one-pass placement, where it applies, holds too.
+                    if let Some(at) = model.extreme_placement(ms) {
+                        assert!(want, "part {i}: {ms:?}");
+                        let mut c = Vec::new();
+                        for (j, &f) in ms.iter().enumerate() {
+                            let (cs, l) = model.contacts(f);
+                            for &(k, lo, hi) in &cs[..l] {
+                                let x = if matches!(f, Feature::Edge(_)) { at[j] } else { lo };
+                                assert!(lo <= x && x <= hi && (lo == hi || lo < x && x < hi), "part {i}: {ms:?}");
+                                c.push((k, x, x));
+                            }
+                        }
+                        assert!(decide(&c), "part {i}: {ms:?} at {at:?}");
+                        extreme += 1;
+                    }
                     kinds[want as usize] += 1;
                 }
             }
         }
         assert!(kinds[0] > 1000 && kinds[1] > 1000, "{kinds:?}");
+        assert!(extreme > kinds[1] / 2, "{extreme} of {kinds:?}");
     }
 
     /// `holds_at` against the exact wrench test of `check_grasp`, on placements that

@@ -985,7 +985,7 @@ impl Walker<'_> {
     }
 
     /// Rectilinear parts, counting: the minimal completions of `cur` by one edge of the
-    /// rotated range `lo..hi`, class by class from [`RectCut::count_minimal_edges`] (the
+    /// rotated range `lo..hi`, class by class from [`RectCut::last_edges`] (the
     /// edges of one direction are ordered as in its trees), without visiting them. The
     /// previous edge again (`last`) is a type of its own.
     #[allow(clippy::too_many_arguments)]
@@ -1003,6 +1003,7 @@ impl Walker<'_> {
         let n = self.part.len();
         let pos = self.rect_positions.expect("rectilinear positions");
         let mut total = 0;
+        let mut last_edges = rc.last_edges(cur);
         let mut rot = lo;
         while rot < hi {
             // One block of equal directions (one class) at a time.
@@ -1012,7 +1013,7 @@ impl Walker<'_> {
             let (first, end) = (p, p + len);
             let k = rc.edge_key(idx.order[first]).0;
             let (i, j) = (pos[first], pos[end - 1] + self.allowed[idx.order[end - 1]] as usize);
-            total += rc.count_minimal_edges(cur, k, i, j);
+            total += last_edges.count(k, i, j);
             rot += len;
         }
         if let Some(l) = last.filter(|&l| (lo..hi).contains(&l)) {
