@@ -1,7 +1,10 @@
 //! Where the time of writing form-closure records goes: enumeration alone, with
 //! witnesses, with rendering, with writing to /dev/null.
 //!
-//! `cargo run --release -p immobilize --example record_cost -- comb 100`
+//! `cargo run --release -p immobilize --example record_cost -- comb 100` (or `star N`, or
+//! `file PATH` with one vertex `x y` per line). With `ONLY=k` in the environment, ten
+//! runs of one stage only (0: enumerate, 3: with witnesses, 1: rendered on one thread,
+//! 2: rendered and written to /dev/null), for profiling.
 use immobilize::enumerate::{enumerate_form_polygon_batched, FormOptions};
 use immobilize::io::{BackgroundWriter, RecordFormat, RecordKind, RecordShape, RecordWriter};
 use immobilize::part::Polygon;
@@ -79,6 +82,12 @@ fn main() {
         let s = t0.elapsed().as_secs_f64();
         println!("{label:32} {count:>10} {:>8.3} us/record", 1e6 * s / count as f64);
     };
+    if let Ok(m) = std::env::var("ONLY") {
+        for _ in 0..10 {
+            time("only", m != "0", m.parse().expect("ONLY is 0 to 3"));
+        }
+        return;
+    }
     time("enumerate", false, 0);
     time("enumerate + witnesses", true, 0);
     time("+ render (one thread)", true, 1);
