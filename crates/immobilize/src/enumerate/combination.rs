@@ -857,6 +857,9 @@ struct QuickSet<'a, 't, 'p> {
     fingers: &'a [Finger],
     approx: [[Approx; 3]; 16],
     finger: [u8; 16],
+    /// Per generator: the first generator of the same finger placement (two fingers at
+    /// one parameter of one edge have one wrench; their determinants are exactly zero).
+    twin: [u8; 16],
     len: usize,
     exact: std::cell::OnceCell<WrenchSet>,
 }
@@ -869,6 +872,7 @@ impl<'a, 't, 'p> QuickSet<'a, 't, 'p> {
             fingers,
             approx: [[zero; 3]; 16],
             finger: [0; 16],
+            twin: [0; 16],
             len: 0,
             exact: std::cell::OnceCell::new(),
         };
@@ -878,12 +882,15 @@ impl<'a, 't, 'p> QuickSet<'a, 't, 'p> {
                 Finger::Edge { edge, t } => {
                     q.approx[q.len] = table.edge_wrench(*edge, t);
                     q.finger[q.len] = k as u8;
+                    let same = (0..q.len).find(|&w| fingers[q.finger[w] as usize] == *f);
+                    q.twin[q.len] = same.unwrap_or(q.len) as u8;
                     q.len += 1;
                 }
                 Finger::Vertex { vertex } => {
                     for x in &table.vertices[*vertex] {
                         q.approx[q.len] = [x.n[0], x.n[1], x.lo];
                         q.finger[q.len] = k as u8;
+                        q.twin[q.len] = q.len as u8;
                         q.len += 1;
                     }
                 }
@@ -905,6 +912,10 @@ impl SpanPredicates for QuickSet<'_, '_, '_> {
         if self.finger[i] == self.finger[j] && self.finger[j] == self.finger[k] {
             return Sign::Zero; // as in WrenchSet::orient: forces through one point
         }
+        let t = &self.twin;
+        if t[i] == t[j] || t[j] == t[k] || t[i] == t[k] {
+            return Sign::Zero; // two equal wrenches
+        }
         if let Some(s) = det3_static(&self.approx[i], &self.approx[j], &self.approx[k]) {
             return s;
         }
@@ -916,6 +927,9 @@ impl SpanPredicates for QuickSet<'_, '_, '_> {
         }
     }
     fn parallel(&self, i: usize, j: usize) -> bool {
+        if self.twin[i] == self.twin[j] {
+            return true; // one wrench twice
+        }
         if cross_nonzero_static(&self.approx[i], &self.approx[j]) {
             return false;
         }
@@ -1129,4 +1143,65 @@ pub fn form_closure_witness(part: &Polygon, features: &[Feature]) -> Option<Vec<
         theta[b] = theta0.clone();
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::closure::{check_grasp, CheckOptions};
+    use rand::{Rng, SeedableRng};
+
+    /// The quick wrench set's decision against `check_grasp` on random placements of
+    /// two to four fingers on random star polygons (doubles, and rounded to a grid),
+    /// with doubled edges at one parameter (one wrench twice) and at two.
+    #[test]
+    fn quick_spans_decide_like_the_wrench_test() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let mut seen = [0usize; 2];
+        let mut doubled = 0;
+        for seed in 0..40 {
+            let n = 6 + seed % 10;
+            let mut ang: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
+            ang.sort_by(f64::total_cmp);
+            let v: Vec<[f64; 2]> = ang
+                .iter()
+                .map(|&a| {
+                    let r = rng.gen_range(1.0..3.0);
+                    let p = [r * a.cos(), r * a.sin()];
+                    if seed % 2 == 0 { p } else { [(p[0] * 4.0).round(), (p[1] * 4.0).round()] }
+                })
+                .collect();
+            let Ok(part) = Polygon::new(v) else { continue };
+            let table = NormalTable::new(&part);
+            let cv = part.concave_vertices();
+            for _ in 0..400 {
+                let k = rng.gen_range(2..=4);
+                let mut fingers: Vec<Finger> = Vec::new();
+                while fingers.len() < k {
+                    let f = if !cv.is_empty() && rng.gen_bool(0.3) {
+                        Finger::Vertex { vertex: cv[rng.gen_range(0..cv.len())] }
+                    } else if !fingers.is_empty() && rng.gen_bool(0.3) {
+                        // The last finger again (an edge at one parameter), or its edge elsewhere.
+                        match fingers.last().unwrap().clone() {
+                            Finger::Edge { edge, t } if rng.gen_bool(0.5) => Finger::Edge { edge, t },
+                            Finger::Edge { edge, .. } => Finger::edge(edge, rng.gen_range(0.01..0.99)),
+                            v => v,
+                        }
+                    } else {
+                        Finger::edge(rng.gen_range(0..part.len()), rng.gen_range(0.01..0.99))
+                    };
+                    if matches!(f, Finger::Vertex { .. }) && fingers.contains(&f) {
+                        continue;
+                    }
+                    fingers.push(f);
+                }
+                let twins = (0..k).any(|i| (0..i).any(|j| fingers[i] == fingers[j] && matches!(fingers[i], Finger::Edge { .. })));
+                doubled += twins as usize;
+                let want = check_grasp(&part, &fingers, None, CheckOptions::default()).unwrap().form_closure;
+                assert_eq!(table.spans_quick(&fingers), want, "seed {seed}: {fingers:?}");
+                seen[want as usize] += 1;
+            }
+        }
+        assert!(seen[0] > 1000 && seen[1] > 100 && doubled > 500, "{seen:?} {doubled}");
+    }
 }
