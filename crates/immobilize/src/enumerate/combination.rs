@@ -590,8 +590,12 @@ impl NormalTable<'_> {
     /// reads; the exact wrench set is built only for the signs it is not sure of.
     fn spans_quick(&self, fingers: &[Finger]) -> bool {
         let q = QuickSet::new(self, fingers);
+        // Fewer than four distinct wrenches never positively span R^3 (a doubled edge's
+        // two fingers at one parameter are one wrench).
+        if (0..q.len).filter(|&w| q.twin[w] as usize == w).count() < 4 {
+            return false;
+        }
         match q.len {
-            0..=3 => false,
             4 => spans_four(&q, [0, 1, 2, 3]),
             _ => separating_pair(&q).is_ok(),
         }
