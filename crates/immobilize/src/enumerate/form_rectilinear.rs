@@ -198,13 +198,9 @@ impl RectModel {
         decide(&c[..len])
     }
 
-    /// A placement of the fingers of `ms` (a multiset) in form closure: per entry, the
-    /// coordinate of an edge finger along its edge (unused for vertices), or `None` when
-    /// `ms` is not admitted. The edge fingers are fixed one at a time at the middle of a
-    /// slot between the ends of the other contacts on their axis: every point of such a
-    /// slot compares alike with every other contact's placements, so one slot that
-    /// keeps the rest feasible always exists (the comparisons are strict).
-    pub fn placement(&self, ms: &[Feature]) -> Option<[f64; 4]> {
+    /// The contacts of the first four entries of `ms`, how many, and per edge entry the
+    /// position of its contact (`usize::MAX` for vertices).
+    fn entry_contacts(&self, ms: &[Feature]) -> ([(u8, f64, f64); 8], [usize; 4], usize) {
         let mut c = [(0u8, 0.0, 0.0); 8];
         let mut at = [usize::MAX; 4];
         let mut len = 0;
@@ -216,6 +212,17 @@ impl RectModel {
             c[len..len + l].copy_from_slice(&cs[..l]);
             len += l;
         }
+        (c, at, len)
+    }
+
+    /// A placement of the fingers of `ms` (a multiset) in form closure: per entry, the
+    /// coordinate of an edge finger along its edge (unused for vertices), or `None` when
+    /// `ms` is not admitted. The edge fingers are fixed one at a time at the middle of a
+    /// slot between the ends of the other contacts on their axis: every point of such a
+    /// slot compares alike with every other contact's placements, so one slot that
+    /// keeps the rest feasible always exists (the comparisons are strict).
+    pub fn placement(&self, ms: &[Feature]) -> Option<[f64; 4]> {
+        let (mut c, at, len) = self.entry_contacts(ms);
         if ms.len() > 4 || !decide(&c[..len]) {
             return None;
         }
@@ -267,22 +274,12 @@ impl RectModel {
         if ms.len() > 4 || ms.windows(2).any(|w| w[0] == w[1] && matches!(w[0], Feature::Edge(_))) {
             return None;
         }
-        let mut c = [(0u8, 0.0, 0.0); 8];
-        let mut at = [usize::MAX; 4];
-        let mut len = 0;
+        let (c, at, len) = self.entry_contacts(ms);
         let mut top = [f64::NEG_INFINITY; 4];
         let mut bottom = [f64::INFINITY; 4];
-        for (i, &f) in ms.iter().enumerate() {
-            let (cs, l) = self.contacts(f);
-            if matches!(f, Feature::Edge(_)) {
-                at[i] = len;
-            }
-            for &(k, lo, hi) in &cs[..l] {
-                top[k as usize] = top[k as usize].max(hi);
-                bottom[k as usize] = bottom[k as usize].min(lo);
-            }
-            c[len..len + l].copy_from_slice(&cs[..l]);
-            len += l;
+        for &(k, lo, hi) in &c[..len] {
+            top[k as usize] = top[k as usize].max(hi);
+            bottom[k as usize] = bottom[k as usize].min(lo);
         }
         let (e, w, n, s) = (E as usize, W as usize, N as usize, S as usize);
         let up = if top[e] > bottom[w] && top[n] > bottom[s] {
@@ -329,33 +326,25 @@ impl RectModel {
     /// has the sign of their exact difference), so `decide` on the doubles is exact.
     pub fn holds_at(&self, part: &Polygon, ms: &[Feature], ts: &[f64]) -> Option<bool> {
         use crate::kernel::{Approx, Sign};
-        let mut c = [(0u8, 0.0, 0.0); 8];
-        let mut at = [Approx::exact(0.0); 8];
-        let mut len = 0;
-        for (i, &f) in ms.iter().enumerate().take(4) {
-            let (cs, l) = self.contacts(f);
-            match f {
-                Feature::Edge(e) => {
-                    let (a, b) = part.edge(e);
-                    let axis = if cs[0].0 <= W { 1 } else { 0 };
-                    let (a, b, t) = (Approx::exact(a[axis]), Approx::exact(b[axis]), Approx::exact(ts[i]));
-                    let p = a.add(t.mul(b.add(a.neg())));
-                    if !p.v.is_finite() || !p.e.is_finite() {
-                        return None;
-                    }
-                    at[len] = p;
-                    c[len] = (cs[0].0, p.v, p.v);
-                }
-                Feature::Vertex(_) => {
-                    at[len] = Approx::exact(cs[0].1);
-                    at[len + 1] = Approx::exact(cs[1].1);
-                    c[len..len + 2].copy_from_slice(&cs);
-                }
-            }
-            len += l;
-        }
         if ms.len() > 4 {
             return None;
+        }
+        let (mut c, edge_at, len) = self.entry_contacts(ms);
+        // Vertex contacts are exact points; edge contacts get their placed coordinate.
+        let mut at: [Approx; 8] = std::array::from_fn(|j| Approx::exact(c[j].1));
+        for (i, &f) in ms.iter().enumerate() {
+            if let Feature::Edge(e) = f {
+                let k = edge_at[i];
+                let (a, b) = part.edge(e);
+                let axis = if c[k].0 <= W { 1 } else { 0 };
+                let (a, b, t) = (Approx::exact(a[axis]), Approx::exact(b[axis]), Approx::exact(ts[i]));
+                let p = a.add(t.mul(b.add(a.neg())));
+                if !p.v.is_finite() || !p.e.is_finite() {
+                    return None;
+                }
+                at[k] = p;
+                c[k] = (c[k].0, p.v, p.v);
+            }
         }
         for i in 0..len {
             for j in i + 1..len {
