@@ -560,22 +560,20 @@ impl NormalTable<'_> {
     /// order two contacts, by the wrench test (`wrench_test`) or not at all.
     fn rect_fingers(&self, model: &RectModel, features: &[Feature], at: &[f64; 4], wrench_test: bool) -> Option<Vec<Finger>> {
         let mut ts = [0.0; 4];
-        for (i, &f) in features.iter().enumerate() {
-            if let Feature::Edge(e) = f {
-                let (a, b) = self.part.edge(e);
-                let axis = if a[0] == b[0] { 1 } else { 0 };
-                let t = (at[i] - a[axis]) / (b[axis] - a[axis]);
-                if !(t > 0.0 && t < 1.0) {
-                    return None;
-                }
-                ts[i] = t;
-            }
-        }
         let mut fingers = Vec::with_capacity(features.len());
         for (i, &f) in features.iter().enumerate() {
             fingers.push(match f {
                 Feature::Vertex(v) => Finger::Vertex { vertex: v },
-                Feature::Edge(e) => Finger::Edge { edge: e, t: ExactParam::from_f64(ts[i]).ok()? },
+                Feature::Edge(e) => {
+                    let (a, b) = self.part.edge(e);
+                    let axis = if a[0] == b[0] { 1 } else { 0 };
+                    let t = (at[i] - a[axis]) / (b[axis] - a[axis]);
+                    if !(t > 0.0 && t < 1.0) {
+                        return None;
+                    }
+                    ts[i] = t;
+                    Finger::Edge { edge: e, t: ExactParam::from_f64(t).ok()? }
+                }
             });
         }
         let holds = match model.holds_at(self.part, features, &ts[..features.len()]) {

@@ -1494,8 +1494,7 @@ impl<'a> RectCut<'a> {
         for d in (0..prefix.len()).filter(|&d| !prefix[..d].contains(&prefix[d])) {
             let mut rest = [Feature::Edge(0); 4];
             let mut r = 0;
-            for (i, &f) in prefix.iter().enumerate().filter(|&(i, _)| i != d) {
-                debug_assert!(i < 4);
+            for (_, &f) in prefix.iter().enumerate().filter(|&(i, _)| i != d) {
                 rest[r] = f;
                 r += 1;
             }

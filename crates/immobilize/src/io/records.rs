@@ -188,23 +188,6 @@ fn num_again(out: &mut Vec<u8>, x: f64, prev: &mut Option<(u64, usize, usize)>) 
 }
 
 fn uint(out: &mut Vec<u8>, mut x: usize) {
-    // Feature indices and finger counts are mostly short: push their digits directly
-    // (a slice copy of one to three bytes is a call to memcpy).
-    if x < 10 {
-        out.push(b'0' + x as u8);
-        return;
-    }
-    if x < 100 {
-        out.push(b'0' + (x / 10) as u8);
-        out.push(b'0' + (x % 10) as u8);
-        return;
-    }
-    if x < 1000 {
-        out.push(b'0' + (x / 100) as u8);
-        out.push(b'0' + (x / 10 % 10) as u8);
-        out.push(b'0' + (x % 10) as u8);
-        return;
-    }
     let mut digits = [0u8; 20];
     let mut i = digits.len();
     loop {
@@ -215,7 +198,11 @@ fn uint(out: &mut Vec<u8>, mut x: usize) {
             break;
         }
     }
-    out.extend_from_slice(&digits[i..]);
+    // Byte by byte: feature indices are short, and a slice copy of a few bytes is a call
+    // to memcpy.
+    for &d in &digits[i..] {
+        out.push(d);
+    }
 }
 
 fn feature(out: &mut Vec<u8>, f: &Feature) {
