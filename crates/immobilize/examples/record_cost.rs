@@ -4,7 +4,9 @@
 //! `cargo run --release -p immobilize --example record_cost -- comb 100` (or `star N`, or
 //! `file PATH` with one vertex `x y` per line). With `ONLY=k` in the environment, ten
 //! runs of one stage only (0: enumerate, 3: with witnesses, 1: rendered on one thread,
-//! 2: rendered and written to /dev/null), for profiling.
+//! 2: rendered and written to /dev/null), for profiling; `RUNS=k` for k runs instead
+//! (one under `valgrind --tool=cachegrind`, whose instruction counts are steadier than
+//! times on a shared machine).
 use immobilize::enumerate::{enumerate_form_polygon_batched, FormOptions};
 use immobilize::io::{BackgroundWriter, RecordFormat, RecordKind, RecordShape, RecordWriter};
 use immobilize::part::Polygon;
@@ -83,7 +85,8 @@ fn main() {
         println!("{label:32} {count:>10} {:>8.3} us/record", 1e6 * s / count as f64);
     };
     if let Ok(m) = std::env::var("ONLY") {
-        for _ in 0..10 {
+        let runs = std::env::var("RUNS").map_or(10, |r| r.parse().expect("RUNS is a number"));
+        for _ in 0..runs {
             time("only", m != "0", m.parse().expect("ONLY is 0 to 3"));
         }
         return;
@@ -105,6 +108,14 @@ fn main() {
         k += table.witness(f).len();
     }
     println!("witness alone (one thread) {:.3} us ({k})", 1e6 * t0.elapsed().as_secs_f64() / sample.len() as f64);
+    for four in [true, false] {
+        let sub: Vec<_> = sample.iter().filter(|f| (f.len() == 4 && f.iter().all(|x| matches!(x, immobilize::part::Feature::Edge(_)))) == four).collect();
+        let t0 = Instant::now();
+        let mut k = 0;
+        let reps = if std::env::var("WIT").is_ok() && four { 200 } else { 1 };
+        for _ in 0..reps { for f in &sub { k += table.witness(f).len(); } }
+        println!("witness alone, four edges {four}: {} {:.3} us ({k})", sub.len(), 1e6 * t0.elapsed().as_secs_f64() / sub.len() as f64);
+    }
     let gs: Vec<immobilize::enumerate::FormGrasp> = sample.iter().map(|f| immobilize::enumerate::FormGrasp {
         features: f.clone(), redundant: false, witness: table.witness(f), meet: None, region: None }).collect();
     let shape = RecordShape::new(RecordFormat::Jsonl, &RecordKind::Form);

@@ -536,11 +536,126 @@ impl NormalTable<'_> {
         if let Some(f) = self.rect_witness(features) {
             return f;
         }
+        if let Some(f) = self.four_edge_witness(features) {
+            return f;
+        }
         if let Some(f) = self.float_witness(features, &confirm) {
             return f;
         }
         let exact = form_closure_witness(self.part, features).expect("admitted combination has a witness");
         round_to_doubles(&exact, &confirm).unwrap_or(exact)
+    }
+
+    /// Four distinct edges whose normals are pairwise non-parallel (in doubles): the
+    /// fingers at one common position `theta` in their torque intervals, for a positive
+    /// dependence `mu` of the normals with `sum mu_i tau_i(theta) = 0`, confirmed by the
+    /// signs of the four 3x3 minors (as [`spans_four`]) on static bounds.
+    ///
+    /// Four normals that positively span the plane, no two parallel, have a cone of
+    /// positive dependences with two extreme rays: the two triples that positively span
+    /// the plane (`r_i = |n_j x n_k|` on a triple `i, j, k` of one orientation). With
+    /// `L(mu)` and `H(mu)` the dependence's torque sums at the low and high ends, `theta
+    /// = -L / (H - L)` places every finger, and the best `mu` on the segment between the
+    /// rays is read off in closed form (see the body). `None`, for the general
+    /// construction to decide, when a cross product is zero in doubles, no `mu` has `L <
+    /// 0 < H` in doubles, a bound cannot decide a minor, or the common position has rank
+    /// 2 (the four lines of force concurrent).
+    #[inline(never)]
+    fn four_edge_witness(&self, features: &[Feature]) -> Option<Vec<Finger>> {
+        let mut e = [0usize; 4];
+        for (k, f) in features.iter().enumerate() {
+            match *f {
+                Feature::Edge(x) if k < 4 && !e[..k].contains(&x) => e[k] = x,
+                _ => return None,
+            }
+        }
+        if features.len() != 4 {
+            return None;
+        }
+        let x = e.map(|i| &self.edges[i]);
+        let cross = |i: usize, j: usize| x[i].n[0].v * x[j].n[1].v - x[i].n[1].v * x[j].n[0].v;
+        let mut c = [[0.0f64; 4]; 4];
+        for i in 0..4 {
+            for j in i + 1..4 {
+                c[i][j] = cross(i, j);
+                if c[i][j] == 0.0 {
+                    return None;
+                }
+                c[j][i] = -c[i][j];
+            }
+        }
+        // The extreme rays: for each left-out index l, the other three in cyclic order.
+        const TRIPLES: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+        let mut rays = [[0.0f64; 4]; 4];
+        let mut nr = 0;
+        for [i, j, k] in TRIPLES {
+            let (a, b, d) = (c[j][k], c[k][i], c[i][j]);
+            if (a > 0.0 && b > 0.0 && d > 0.0) || (a < 0.0 && b < 0.0 && d < 0.0) {
+                let s = a.abs() + b.abs() + d.abs();
+                let r = &mut rays[nr];
+                (r[i], r[j], r[k]) = (a.abs() / s, b.abs() / s, d.abs() / s);
+                nr += 1;
+            }
+        }
+        if nr != 2 {
+            return None;
+        }
+        // mu(u) = (1 - u) r_a + u r_b, u in (0, 1): every positive dependence, up to scale.
+        // L and H are linear in u; the feasible u (L < 0 < H) are an interval, on which
+        // theta is monotone, so the best is theta = 1/2 (L + H = 0) or near an end.
+        let dot = |r: &[f64; 4], f: &dyn Fn(usize) -> f64| (0..4).map(|i| r[i] * f(i)).sum::<f64>();
+        let (la, lb) = (dot(&rays[0], &|i| x[i].lo.v), dot(&rays[1], &|i| x[i].lo.v));
+        let (ha, hb) = (dot(&rays[0], &|i| x[i].hi.v), dot(&rays[1], &|i| x[i].hi.v));
+        let (mut u1, mut u2) = (0.0f64, 1.0f64);
+        // Keep the u in (u1, u2) where a + u (b - a) has the sign `s` (< 0 for L, > 0 for H).
+        let mut clip = |a: f64, b: f64, s: f64| {
+            let (a, b) = (a * s, b * s);
+            if a > 0.0 && b > 0.0 {
+                return;
+            }
+            if a <= 0.0 && b <= 0.0 {
+                u2 = u1;
+                return;
+            }
+            let z = a / (a - b);
+            if a > 0.0 { u2 = u2.min(z) } else { u1 = u1.max(z) }
+        };
+        clip(la, lb, -1.0);
+        clip(ha, hb, 1.0);
+        if !(u1 < u2) {
+            return None;
+        }
+        let theta_at = |u: f64| {
+            let (l, h) = (la + u * (lb - la), ha + u * (hb - ha));
+            let th = -l / (h - l);
+            (u > u1 && u < u2 && l < 0.0 && h > 0.0 && th > 0.0 && th < 1.0).then_some(th)
+        };
+        let (sa, sb) = (la + ha, lb + hb);
+        let w = u2 - u1;
+        let mut theta: Option<f64> = None;
+        for u in [sa / (sa - sb), u1 + 0.02 * w, u2 - 0.02 * w, u1 + 0.5 * w] {
+            if let Some(th) = theta_at(u) {
+                if theta.is_none_or(|b| th.min(1.0 - th) > b.min(1.0 - b)) {
+                    theta = Some(th);
+                }
+            }
+        }
+        let theta = theta?;
+        let t = if self.part.sigma() > 0.0 { theta } else { 1.0 - theta };
+        let param = ExactParam::from_f64(t).ok()?;
+        let w = e.map(|i| self.edge_wrench(i, &param));
+        let mut expected: Option<Sign> = None;
+        for (l, [i, j, k]) in TRIPLES.into_iter().enumerate() {
+            let mut s = det3_static(&w[i], &w[j], &w[k])?;
+            if l % 2 == 1 {
+                s = s.flip();
+            }
+            if s.is_zero() || expected.is_some_and(|x| x != s) {
+                return None;
+            }
+            expected = Some(s);
+        }
+        Some(e.iter().map(|&edge| Finger::Edge { edge, t: param.clone() }).collect())
     }
 
     /// Rectilinear parts: the placement of [`RectModel::extreme_placement`], else of
@@ -595,6 +710,7 @@ impl NormalTable<'_> {
         }
         match q.len {
             4 => spans_four(&q, [0, 1, 2, 3]),
+            5 | 6 => q.spanning_four().is_some() || separating_pair(&q).is_ok(),
             _ => separating_pair(&q).is_ok(),
         }
     }
@@ -906,6 +1022,39 @@ impl<'a, 't, 'p> QuickSet<'a, 't, 'p> {
     }
 }
 
+impl QuickSet<'_, '_, '_> {
+    /// Four generators that positively span on their own, keeping at least one of each
+    /// vertex finger's two (most witnesses of combinations with a vertex press on one
+    /// of its edges' normals only): four determinant signs each, a shortcut before
+    /// [`separating_pair`]. A superset of a positively spanning set spans.
+    fn spanning_four(&self) -> Option<[usize; 4]> {
+        let len = self.len;
+        for drop in 0u32..1 << len {
+            if drop.count_ones() as usize != len - 4 {
+                continue;
+            }
+            // Each dropped generator is one of a vertex finger's two, and the other stays.
+            let ok = (0..len).filter(|&g| drop >> g & 1 == 1).all(|g| {
+                let mate = if g > 0 && self.finger[g - 1] == self.finger[g] { Some(g - 1) } else if g + 1 < len && self.finger[g + 1] == self.finger[g] { Some(g + 1) } else { None };
+                mate.is_some_and(|m| drop >> m & 1 == 0)
+            });
+            if !ok {
+                continue;
+            }
+            let mut q = [0usize; 4];
+            let mut k = 0;
+            for g in (0..len).filter(|&g| drop >> g & 1 == 0) {
+                q[k] = g;
+                k += 1;
+            }
+            if spans_four(self, q) {
+                return Some(q);
+            }
+        }
+        None
+    }
+}
+
 impl SpanPredicates for QuickSet<'_, '_, '_> {
     fn len(&self) -> usize {
         self.len
@@ -1160,7 +1309,7 @@ mod tests {
     fn quick_spans_decide_like_the_wrench_test() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(11);
         let mut seen = [0usize; 2];
-        let mut doubled = 0;
+        let (mut doubled, mut shortcut) = (0, 0);
         for seed in 0..40 {
             let n = 6 + seed % 10;
             let mut ang: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
@@ -1202,8 +1351,80 @@ mod tests {
                 let want = check_grasp(&part, &fingers, None, CheckOptions::default()).unwrap().form_closure;
                 assert_eq!(table.spans_quick(&fingers), want, "seed {seed}: {fingers:?}");
                 seen[want as usize] += 1;
+                let q = QuickSet::new(&table, &fingers);
+                if (5..=6).contains(&q.len) && q.spanning_four().is_some() {
+                    assert!(want, "four of the generators span, so all do: {fingers:?}");
+                    shortcut += 1;
+                }
             }
         }
-        assert!(seen[0] > 1000 && seen[1] > 100 && doubled > 500, "{seen:?} {doubled}");
+        assert!(seen[0] > 1000 && seen[1] > 100 && doubled > 500 && shortcut > 50, "{seen:?} {doubled} {shortcut}");
+    }
+    /// The direct four-edge witness against `check_grasp`, on every four distinct edges
+    /// of random stars (doubles and grid points) and regular polygons (parallel and
+    /// concurrent normals): wherever it gives fingers they hold exactly, and it gives
+    /// them for most admitted combinations of the random stars and none of the regular
+    /// polygons.
+    #[test]
+    fn four_edge_witnesses_hold() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(12);
+        let mut parts = Vec::new();
+        for seed in 0..24 {
+            let n = 6 + seed % 7;
+            let mut ang: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
+            ang.sort_by(f64::total_cmp);
+            let v: Vec<[f64; 2]> = ang
+                .iter()
+                .map(|&a| {
+                    let r = rng.gen_range(1.0..3.0);
+                    let p = [r * a.cos(), r * a.sin()];
+                    if seed % 2 == 0 { p } else { [(p[0] * 4.0).round(), (p[1] * 4.0).round()] }
+                })
+                .collect();
+            if let Ok(part) = Polygon::new(v) {
+                parts.push((part, true));
+            }
+        }
+        for n in [5, 6, 7, 8, 12] {
+            let v = (0..n).map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                [a.cos(), a.sin()]
+            });
+            parts.push((Polygon::new(v.clone().collect()).unwrap(), false));
+            parts.push((Polygon::new(v.rev().collect()).unwrap(), false));
+        }
+        let (mut admitted, mut direct, mut regular) = (0usize, 0usize, 0usize);
+        for (part, random) in &parts {
+            let table = NormalTable::new(part);
+            let n = part.len();
+            for a in 0..n {
+                for b in a + 1..n {
+                    for c in b + 1..n {
+                        for d in c + 1..n {
+                            let fs = [Feature::Edge(a), Feature::Edge(b), Feature::Edge(c), Feature::Edge(d)];
+                            let ok = table.admits(&fs);
+                            let Some(w) = table.four_edge_witness(&fs) else { continue };
+                            assert!(ok, "a witness for a combination that does not admit one: {fs:?}");
+                            let held = check_grasp(part, &w, None, CheckOptions::default()).unwrap().form_closure;
+                            assert!(held, "{fs:?}: {w:?}");
+                            if *random {
+                                direct += 1;
+                            } else {
+                                regular += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            if *random {
+                admitted += (0..n)
+                    .flat_map(|a| (a + 1..n).flat_map(move |b| (b + 1..n).flat_map(move |c| (c + 1..n).map(move |d| [a, b, c, d]))))
+                    .filter(|q| table.admits(&q.map(Feature::Edge)))
+                    .count();
+            }
+        }
+        // Regular polygons: every normal passes through the centre at theta = 1/2, so
+        // the common position has rank 2 and the general construction must decide.
+        assert!(direct * 10 > admitted * 7 && regular == 0, "{direct} of {admitted}, {regular} regular");
     }
 }

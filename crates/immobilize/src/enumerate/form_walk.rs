@@ -1064,9 +1064,10 @@ impl Walker<'_> {
         let len = hi - lo;
         // Per position of the range: covered normals and the NEG | POS | NONPARALLEL bits
         // of the circuits and pairs that use the last edge, one pass per table row.
-        let mut cov = [0u32; ItemTable::MAX_ITEMS];
-        let mut fl = [0u8; ItemTable::MAX_ITEMS];
-        let (cov, fl) = (&mut cov[..len], &mut fl[..len]);
+        // On the heap, as long as the range: zeroing two stack arrays of MAX_ITEMS entries
+        // cost more than the rest of a short range's work.
+        let mut scratch = vec![0u32; 2 * len];
+        let (cov, fl) = scratch.split_at_mut(len);
         let first = lo + fr.start;
         let first = if first >= n { first - n } else { first };
         let split = (n - first).min(len);
@@ -1077,7 +1078,7 @@ impl Walker<'_> {
                 for (j, &t) in row[src..src + l].iter().enumerate() {
                     let m = ((t & CIRCUIT) as u32).wrapping_neg();
                     cov[dst + j] |= m & rb;
-                    fl[dst + j] |= t & (NEG | POS);
+                    fl[dst + j] |= (t & (NEG | POS)) as u32;
                 }
             }
         }
@@ -1087,12 +1088,12 @@ impl Walker<'_> {
                 for (j, &t) in row[src..src + l].iter().enumerate() {
                     let m = ((t & CIRCUIT) as u32).wrapping_neg();
                     cov[dst + j] |= m & rb;
-                    fl[dst + j] |= t & (NEG | POS | NONPARALLEL);
+                    fl[dst + j] |= (t & (NEG | POS | NONPARALLEL)) as u32;
                 }
             }
         }
-        let base = ((pre.neg as u8) * NEG) | ((pre.pos as u8) * POS) | ((pre.nonpar as u8) * NONPARALLEL);
-        let want = NEG | POS | NONPARALLEL;
+        let base = (((pre.neg as u8) * NEG) | ((pre.pos as u8) * POS) | ((pre.nonpar as u8) * NONPARALLEL)) as u32;
+        let want = (NEG | POS | NONPARALLEL) as u32;
         let red = Redundancy::new(self, cur, fr, lo, len);
         for j in 0..len {
             if (cov[j] | pre.cov) != all || (fl[j] | base) & want != want {

@@ -14,7 +14,16 @@ use super::{Approx, Dyadic, Sign};
 #[derive(Clone, Debug, PartialEq)]
 enum Repr {
     Double(f64),
-    Ratio { num: Dyadic, den: Dyadic, approx: Approx },
+    /// Boxed: a double is the common case, and a finger (an edge and its parameter) then
+    /// stays three words, which a batch of millions of records moves around.
+    Ratio(Box<Ratio>),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct Ratio {
+    num: Dyadic,
+    den: Dyadic,
+    approx: Approx,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -55,18 +64,18 @@ impl ExactParam {
         // Two conversions and a division round three times: 1e-15 relative covers it.
         let e = value.abs() * 1.0e-15 + f64::MIN_POSITIVE;
         Ok(ExactParam {
-            repr: Repr::Ratio {
+            repr: Repr::Ratio(Box::new(Ratio {
                 num: Dyadic::from_bigint(num),
                 den: Dyadic::from_bigint(den),
                 approx: Approx::with_error(value, e),
-            },
+            })),
         })
     }
 
     pub fn approx(&self) -> Approx {
         match &self.repr {
             Repr::Double(x) => Approx::exact(*x),
-            Repr::Ratio { approx, .. } => *approx,
+            Repr::Ratio(r) => r.approx,
         }
     }
 
@@ -74,7 +83,7 @@ impl ExactParam {
     pub fn exact_pair(&self) -> (Dyadic, Dyadic) {
         match &self.repr {
             Repr::Double(x) => (Dyadic::from_f64(*x), Dyadic::one()),
-            Repr::Ratio { num, den, .. } => (num.clone(), den.clone()),
+            Repr::Ratio(r) => (r.num.clone(), r.den.clone()),
         }
     }
 
@@ -87,7 +96,7 @@ impl ExactParam {
     pub fn value(&self) -> f64 {
         match &self.repr {
             Repr::Double(x) => *x,
-            Repr::Ratio { approx, .. } => approx.v,
+            Repr::Ratio(r) => r.approx.v,
         }
     }
 
@@ -95,7 +104,7 @@ impl ExactParam {
     pub fn sign(&self) -> Sign {
         match &self.repr {
             Repr::Double(x) => Sign::of_f64(*x),
-            Repr::Ratio { num, .. } => num.sign(),
+            Repr::Ratio(r) => r.num.sign(),
         }
     }
 
@@ -103,7 +112,7 @@ impl ExactParam {
     pub fn cmp_int(&self, k: i64) -> std::cmp::Ordering {
         match &self.repr {
             Repr::Double(x) => x.partial_cmp(&(k as f64)).expect("finite"),
-            Repr::Ratio { num, den, .. } => num.cmp_exact(&den.mul(&Dyadic::from_f64(k as f64))),
+            Repr::Ratio(r) => r.num.cmp_exact(&r.den.mul(&Dyadic::from_f64(k as f64))),
         }
     }
 
@@ -111,9 +120,9 @@ impl ExactParam {
     pub fn to_fraction_string(&self) -> String {
         match &self.repr {
             Repr::Double(x) => Dyadic::from_f64(*x).to_fraction_string(),
-            Repr::Ratio { num, den, .. } => {
-                let (nm, ne) = num.parts();
-                let (dm, de) = den.parts();
+            Repr::Ratio(r) => {
+                let (nm, ne) = r.num.parts();
+                let (dm, de) = r.den.parts();
                 // Both exponents are >= 0 (integers); fold them into the integers.
                 let n = nm.clone() << (ne as usize);
                 let d = dm.clone() << (de as usize);
