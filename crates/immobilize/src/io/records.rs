@@ -120,6 +120,42 @@ fn num(out: &mut Vec<u8>, x: f64) {
         let _ = write!(out, "{x}");
         return;
     }
+    // Parameters repeat across records (a rectilinear part's witnesses sit at a quarter
+    // or three quarters of their slots): a small per-thread table of texts already made.
+    NUM_TEXTS.with(|cell| {
+        let mut table = cell.borrow_mut();
+        let bits = x.to_bits();
+        let slot = &mut table[(bits ^ bits >> 29).wrapping_mul(0x9e37_79b9_7f4a_7c15) as usize >> (64 - NUM_SLOTS_LOG2)];
+        if slot.bits == bits && slot.len > 0 {
+            out.extend_from_slice(&slot.text[..slot.len as usize]);
+            return;
+        }
+        let start = out.len();
+        num_text(out, x);
+        let text = &out[start..];
+        if text.len() <= slot.text.len() {
+            slot.text[..text.len()].copy_from_slice(text);
+            (slot.bits, slot.len) = (bits, text.len() as u8);
+        }
+    })
+}
+
+const NUM_SLOTS_LOG2: u32 = 8;
+
+#[derive(Clone, Copy)]
+struct NumText {
+    bits: u64,
+    len: u8,
+    text: [u8; 31],
+}
+
+thread_local! {
+    static NUM_TEXTS: std::cell::RefCell<[NumText; 1 << NUM_SLOTS_LOG2]> =
+        const { std::cell::RefCell::new([NumText { bits: 0, len: 0, text: [0; 31] }; 1 << NUM_SLOTS_LOG2]) };
+}
+
+/// [`num`] without the table: the digits from `ryu`, laid out positionally.
+fn num_text(out: &mut Vec<u8>, x: f64) {
     let mut buf = ryu::Buffer::new();
     let s = buf.format_finite(x).as_bytes();
     let Some(e) = s.iter().position(|&c| c == b'e') else {
@@ -188,21 +224,24 @@ fn num_again(out: &mut Vec<u8>, x: f64, prev: &mut Option<(u64, usize, usize)>) 
 }
 
 fn uint(out: &mut Vec<u8>, mut x: usize) {
+    // Feature indices are short: one or two digits are a copy of known length (inlined;
+    // a slice of a few bytes of unknown length is a call to memcpy).
+    if x < 10 {
+        out.push(b'0' + x as u8);
+        return;
+    }
+    if x < 100 {
+        out.extend_from_slice(&[b'0' + (x / 10) as u8, b'0' + (x % 10) as u8]);
+        return;
+    }
     let mut digits = [0u8; 20];
     let mut i = digits.len();
-    loop {
+    while x > 0 {
         i -= 1;
         digits[i] = b'0' + (x % 10) as u8;
         x /= 10;
-        if x == 0 {
-            break;
-        }
     }
-    // Byte by byte: feature indices are short, and a slice copy of a few bytes is a call
-    // to memcpy.
-    for &d in &digits[i..] {
-        out.push(d);
-    }
+    out.extend_from_slice(&digits[i..]);
 }
 
 fn feature(out: &mut Vec<u8>, f: &Feature) {
@@ -513,9 +552,11 @@ impl<W: Write> RecordWriter<W> {
         use rayon::prelude::*;
         let shape = &self.shape;
         let parts: Vec<Vec<u8>> = gs
-            .par_chunks(256)
+            // Chunks above the BufWriter's 64 KiB go to the sink without a copy into it.
+            .par_chunks(1024)
             .map(|c| {
-                let mut buf = Vec::with_capacity(c.len() * 160);
+                // Form records with witnesses run 120 to 300 bytes.
+                let mut buf = Vec::with_capacity(c.len() * 320);
                 for g in c {
                     shape.render(g, &mut buf);
                 }
@@ -610,6 +651,10 @@ mod tests {
             let x = *x;
             let mut out = Vec::new();
             num(&mut out, x);
+            // Again, from the table of texts already made (or after a collision there).
+            let mut again = Vec::new();
+            num(&mut again, x);
+            assert_eq!(out, again, "{x:e}");
             let (got, want) = (String::from_utf8(out).unwrap(), display(x));
             if got != want {
                 // Only where two shortest texts are equally near (ryu and core::fmt break the
