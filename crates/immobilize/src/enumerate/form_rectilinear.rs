@@ -205,12 +205,20 @@ impl RectModel {
         let mut at = [usize::MAX; 4];
         let mut len = 0;
         for (i, &f) in ms.iter().enumerate().take(4) {
-            let (cs, l) = self.contacts(f);
-            if matches!(f, Feature::Edge(_)) {
-                at[i] = len;
+            // Element by element: a copy of a slice of unknown length is a call to memcpy.
+            match f {
+                Feature::Edge(e) => {
+                    at[i] = len;
+                    c[len] = self.edges[e];
+                    len += 1;
+                }
+                Feature::Vertex(v) => {
+                    let (kew, y, kns, x) = self.vertices[v].expect("a concave vertex");
+                    c[len] = (kew, y, y);
+                    c[len + 1] = (kns, x, x);
+                    len += 2;
+                }
             }
-            c[len..len + l].copy_from_slice(&cs[..l]);
-            len += l;
         }
         (c, at, len)
     }
@@ -325,11 +333,62 @@ impl RectModel {
     /// doubles compare as the exact coordinates do (the rounded difference of two doubles
     /// has the sign of their exact difference), so `decide` on the doubles is exact.
     pub fn holds_at(&self, part: &Polygon, ms: &[Feature], ts: &[f64]) -> Option<bool> {
-        use crate::kernel::{Approx, Sign};
         if ms.len() > 4 {
             return None;
         }
-        let (mut c, edge_at, len) = self.entry_contacts(ms);
+        let (c, edge_at, len) = self.entry_contacts(ms);
+        self.holds_at_bounded(part, ms, ts, c, &edge_at, len).or_else(|| self.holds_at_tracked(part, ms, ts, c, &edge_at, len))
+    }
+
+    /// [`RectModel::holds_at`] with a static bound on each placed coordinate: `None` when
+    /// two contacts on an axis come closer than their bounds (a placement on or next to
+    /// another contact). Computed `d = b - a`, `m = t d`, `p = a + m` round three times,
+    /// so `|p - exact| <= u (|p| (1 + 2u) + |m| (2 + u) (1 + 3u))`, `u = 2^-53`; the bound
+    /// used ([`placed_coordinate`]) is about twice that and covers underflow with
+    /// `f64::MIN_POSITIVE`.
+    fn holds_at_bounded(
+        &self,
+        part: &Polygon,
+        ms: &[Feature],
+        ts: &[f64],
+        mut c: [(u8, f64, f64); 8],
+        edge_at: &[usize; 4],
+        len: usize,
+    ) -> Option<bool> {
+        let mut err = [0.0f64; 8];
+        for (i, &f) in ms.iter().enumerate() {
+            if let Feature::Edge(e) = f {
+                let k = edge_at[i];
+                let (a, b) = part.edge(e);
+                let axis = if c[k].0 <= W { 1 } else { 0 };
+                let (p, bound) = placed_coordinate(a[axis], b[axis], ts[i])?;
+                err[k] = bound;
+                c[k] = (c[k].0, p, p);
+            }
+        }
+        for i in 0..len {
+            for j in i + 1..len {
+                let same_axis = (c[i].0 <= W) == (c[j].0 <= W);
+                if same_axis && (err[i] > 0.0 || err[j] > 0.0) && !certainly_apart(c[i].1, err[i], c[j].1, err[j]) {
+                    return None;
+                }
+            }
+        }
+        Some(decide(&c[..len]))
+    }
+
+    /// [`RectModel::holds_at`] on the error-tracking filter: a placed coordinate that is
+    /// exactly a double compares exactly (a placement on a contact is decided).
+    fn holds_at_tracked(
+        &self,
+        part: &Polygon,
+        ms: &[Feature],
+        ts: &[f64],
+        mut c: [(u8, f64, f64); 8],
+        edge_at: &[usize; 4],
+        len: usize,
+    ) -> Option<bool> {
+        use crate::kernel::{Approx, Sign};
         // Vertex contacts are exact points; edge contacts get their placed coordinate.
         let mut at: [Approx; 8] = std::array::from_fn(|j| Approx::exact(c[j].1));
         for (i, &f) in ms.iter().enumerate() {
@@ -359,6 +418,22 @@ impl RectModel {
         }
         Some(decide(&c[..len]))
     }
+}
+
+/// `a + t (b - a)` in doubles and a bound on its distance from the exact value (see
+/// [`RectModel::holds_at_bounded`]); `None` on overflow.
+fn placed_coordinate(a: f64, b: f64, t: f64) -> Option<(f64, f64)> {
+    let m = t * (b - a);
+    let p = a + m;
+    let bound = f64::EPSILON * (p.abs() + 3.0 * m.abs()) + f64::MIN_POSITIVE;
+    (p.is_finite() && bound.is_finite()).then_some((p, bound))
+}
+
+/// Are the exact values within `ep` of `p` and within `eq` of `q` certainly different
+/// (so `p` and `q` compare as they do)? The rounded difference is within `2^-53` of the
+/// difference of the doubles, which is within `ep + eq` of the exact one.
+fn certainly_apart(p: f64, ep: f64, q: f64, eq: f64) -> bool {
+    (p - q).abs() * (1.0 - f64::EPSILON) > (ep + eq) * (1.0 + f64::EPSILON)
 }
 
 /// The decision of [`RectModel`] on contacts (class, lower end, upper end; a point has
@@ -1798,6 +1873,49 @@ pub(crate) mod tests {
             }
         }
         assert!(seen.iter().all(|&s| s > 100), "{seen:?}");
+    }
+}
+
+#[cfg(test)]
+mod coordinate_tests {
+    use super::{certainly_apart, placed_coordinate};
+    use num_rational::BigRational;
+    use rand::{Rng, SeedableRng};
+
+    /// The placed coordinate's bound against exact rationals: wherever two coordinates
+    /// are certified apart, the exact values compare as the doubles do. The other
+    /// coordinate is the double itself, its neighbours a few ulps away, and on parts
+    /// where `a` and `t (b - a)` nearly cancel (the error is many ulps of the result).
+    #[test]
+    fn certified_coordinates_compare_as_the_exact_ones() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let exact = |x: f64| BigRational::from_float(x).unwrap();
+        let (mut certified, mut near) = (0, 0);
+        for k in 0..20_000 {
+            let a: f64 = rng.gen_range(-1e3..1e3);
+            let t: f64 = rng.gen_range(0.0..1.0);
+            // Every other case: b chosen so that a + t (b - a) is near zero.
+            let b = if k % 2 == 0 { rng.gen_range(-1e3..1e3) } else { a - a / t + rng.gen_range(-1e-9..1e-9) };
+            let Some((p, e)) = placed_coordinate(a, b, t) else { continue };
+            let want = exact(a) + exact(t) * (exact(b) - exact(a));
+            // The double itself, its neighbours up to 40 ulps away, and points a few
+            // bounds away.
+            let mut qs = vec![p, p + 2.0 * e, p - 2.0 * e, p + 1.01 * e, p - 1.01 * e];
+            let (mut up, mut down) = (p, p);
+            for _ in 0..40 {
+                up = up.next_up();
+                down = down.next_down();
+                qs.extend([up, down]);
+            }
+            for q in qs {
+                if certainly_apart(p, e, q, 0.0) {
+                    certified += 1;
+                    near += ((p - q).abs() < 64.0 * f64::EPSILON * (1.0 + p.abs())) as usize;
+                    assert_eq!(p < q, want < exact(q), "a {a:e} b {b:e} t {t:e}: {p:e} against {q:e}");
+                }
+            }
+        }
+        assert!(certified > 10_000 && near > 1_000, "{certified} {near}");
     }
 }
 
