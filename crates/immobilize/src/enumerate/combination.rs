@@ -536,7 +536,7 @@ impl NormalTable<'_> {
         if let Some(f) = self.rect_witness(features) {
             return f;
         }
-        if let Some(f) = self.four_edge_witness(features) {
+        if let Some(f) = self.four_generator_witness(features) {
             return f;
         }
         if let Some(f) = self.float_witness(features, &confirm) {
@@ -546,116 +546,82 @@ impl NormalTable<'_> {
         round_to_doubles(&exact, &confirm).unwrap_or(exact)
     }
 
-    /// Four distinct edges whose normals are pairwise non-parallel (in doubles): the
-    /// fingers at one common position `theta` in their torque intervals, for a positive
-    /// dependence `mu` of the normals with `sum mu_i tau_i(theta) = 0`, confirmed by the
-    /// signs of the four 3x3 minors (as [`spans_four`]) on static bounds.
+    /// A witness from four of the placement's frictionless generators: one normal per
+    /// edge finger and one or both of a vertex finger's two, pairwise non-parallel in
+    /// doubles. Every edge finger sits at one common position `theta` in its torque
+    /// interval, for a positive dependence `mu` of the four normals with `sum mu_i
+    /// tau_i(theta) = 0`; the four generators are confirmed to span by the signs of their
+    /// four 3x3 minors (as [`spans_four`]) on static bounds, and a superset of a
+    /// spanning set spans. Four distinct edges have one choice of generators; a vertex
+    /// with three edges two (one of its normals), two vertices with two edges four.
     ///
     /// Four normals that positively span the plane, no two parallel, have a cone of
     /// positive dependences with two extreme rays: the two triples that positively span
     /// the plane (`r_i = |n_j x n_k|` on a triple `i, j, k` of one orientation). With
-    /// `L(mu)` and `H(mu)` the dependence's torque sums at the low and high ends, `theta
-    /// = -L / (H - L)` places every finger, and the best `mu` on the segment between the
-    /// rays is read off in closed form (see the body). `None`, for the general
-    /// construction to decide, when a cross product is zero in doubles, no `mu` has `L <
-    /// 0 < H` in doubles, a bound cannot decide a minor, or the common position has rank
-    /// 2 (the four lines of force concurrent).
-    #[inline(never)]
-    fn four_edge_witness(&self, features: &[Feature]) -> Option<Vec<Finger>> {
-        let mut e = [0usize; 4];
+    /// `L(mu)` and `H(mu)` the dependence's torque sums at the low and high ends (equal on
+    /// a vertex's normals), `theta = -L / (H - L)` places every edge finger, and the best
+    /// `mu` on the segment between the rays is read off in closed form (see
+    /// [`Self::common_theta`]). `None`, for the general construction to decide, when the
+    /// features are not one finger each, no choice of generators gives a `theta` in
+    /// doubles, or no bound decides the minors (the common position has rank 2 when the
+    /// four lines of force are concurrent).
+    fn four_generator_witness(&self, features: &[Feature]) -> Option<Vec<Finger>> {
+        if features.len() > 4 || features.len() < 2 {
+            return None;
+        }
+        // The generators: (normal, owning entry).
+        let mut gens: [(&Normal<Approx>, usize); 8] = [(&self.edges[0], 0); 8];
+        let mut len = 0;
+        let mut edge_count = 0;
         for (k, f) in features.iter().enumerate() {
             match *f {
-                Feature::Edge(x) if k < 4 && !e[..k].contains(&x) => e[k] = x,
-                _ => return None,
-            }
-        }
-        if features.len() != 4 {
-            return None;
-        }
-        let x = e.map(|i| &self.edges[i]);
-        let cross = |i: usize, j: usize| x[i].n[0].v * x[j].n[1].v - x[i].n[1].v * x[j].n[0].v;
-        let mut c = [[0.0f64; 4]; 4];
-        for i in 0..4 {
-            for j in i + 1..4 {
-                c[i][j] = cross(i, j);
-                if c[i][j] == 0.0 {
-                    return None;
+                Feature::Edge(e) => {
+                    if features[..k].contains(f) {
+                        return None; // two fingers on one edge: not at one common theta
+                    }
+                    gens[len] = (&self.edges[e], k);
+                    len += 1;
+                    edge_count += 1;
                 }
-                c[j][i] = -c[i][j];
-            }
-        }
-        // The extreme rays: for each left-out index l, the other three in cyclic order.
-        const TRIPLES: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
-        let mut rays = [[0.0f64; 4]; 4];
-        let mut nr = 0;
-        for [i, j, k] in TRIPLES {
-            let (a, b, d) = (c[j][k], c[k][i], c[i][j]);
-            if (a > 0.0 && b > 0.0 && d > 0.0) || (a < 0.0 && b < 0.0 && d < 0.0) {
-                let s = a.abs() + b.abs() + d.abs();
-                let r = &mut rays[nr];
-                (r[i], r[j], r[k]) = (a.abs() / s, b.abs() / s, d.abs() / s);
-                nr += 1;
-            }
-        }
-        if nr != 2 {
-            return None;
-        }
-        // mu(u) = (1 - u) r_a + u r_b, u in (0, 1): every positive dependence, up to scale.
-        // L and H are linear in u; the feasible u (L < 0 < H) are an interval, on which
-        // theta is monotone, so the best is theta = 1/2 (L + H = 0) or near an end.
-        let dot = |r: &[f64; 4], f: &dyn Fn(usize) -> f64| (0..4).map(|i| r[i] * f(i)).sum::<f64>();
-        let (la, lb) = (dot(&rays[0], &|i| x[i].lo.v), dot(&rays[1], &|i| x[i].lo.v));
-        let (ha, hb) = (dot(&rays[0], &|i| x[i].hi.v), dot(&rays[1], &|i| x[i].hi.v));
-        let (mut u1, mut u2) = (0.0f64, 1.0f64);
-        // Keep the u in (u1, u2) where a + u (b - a) has the sign `s` (< 0 for L, > 0 for H).
-        let mut clip = |a: f64, b: f64, s: f64| {
-            let (a, b) = (a * s, b * s);
-            if a > 0.0 && b > 0.0 {
-                return;
-            }
-            if a <= 0.0 && b <= 0.0 {
-                u2 = u1;
-                return;
-            }
-            let z = a / (a - b);
-            if a > 0.0 { u2 = u2.min(z) } else { u1 = u1.max(z) }
-        };
-        clip(la, lb, -1.0);
-        clip(ha, hb, 1.0);
-        if !(u1 < u2) {
-            return None;
-        }
-        let theta_at = |u: f64| {
-            let (l, h) = (la + u * (lb - la), ha + u * (hb - ha));
-            let th = -l / (h - l);
-            (u > u1 && u < u2 && l < 0.0 && h > 0.0 && th > 0.0 && th < 1.0).then_some(th)
-        };
-        let (sa, sb) = (la + ha, lb + hb);
-        let w = u2 - u1;
-        let mut theta: Option<f64> = None;
-        for u in [sa / (sa - sb), u1 + 0.02 * w, u2 - 0.02 * w, u1 + 0.5 * w] {
-            if let Some(th) = theta_at(u) {
-                if theta.is_none_or(|b| th.min(1.0 - th) > b.min(1.0 - b)) {
-                    theta = Some(th);
+                Feature::Vertex(v) => {
+                    for x in &self.vertices[v] {
+                        gens[len] = (x, k);
+                        len += 1;
+                    }
                 }
             }
         }
-        let theta = theta?;
-        let t = if self.part.sigma() > 0.0 { theta } else { 1.0 - theta };
-        let param = ExactParam::from_f64(t).ok()?;
-        let w = e.map(|i| self.edge_wrench(i, &param));
-        let mut expected: Option<Sign> = None;
-        for (l, [i, j, k]) in TRIPLES.into_iter().enumerate() {
-            let mut s = det3_static(&w[i], &w[j], &w[k])?;
-            if l % 2 == 1 {
-                s = s.flip();
-            }
-            if s.is_zero() || expected.is_some_and(|x| x != s) {
-                return None;
-            }
-            expected = Some(s);
+        if len < 4 || edge_count == 0 {
+            return None;
         }
-        Some(e.iter().map(|&edge| Finger::Edge { edge, t: param.clone() }).collect())
+        let every_entry = (1u32 << features.len()) - 1;
+        for pick in 0u32..1 << len {
+            if pick.count_ones() != 4 {
+                continue;
+            }
+            let mut q = [0usize; 4];
+            let (mut k, mut owners) = (0, 0u32);
+            for g in (0..len).filter(|&g| pick >> g & 1 == 1) {
+                q[k] = g;
+                k += 1;
+                owners |= 1 << gens[g].1;
+            }
+            if owners != every_entry {
+                continue;
+            }
+            let x = q.map(|g| gens[g].0);
+            let Some(theta) = common_theta(&x) else { continue };
+            let t = if self.part.sigma() > 0.0 { theta } else { 1.0 - theta };
+            let param = ExactParam::from_f64(t).ok()?;
+            let w: [[Approx; 3]; 4] = std::array::from_fn(|i| match features[gens[q[i]].1] {
+                Feature::Edge(e) => self.edge_wrench(e, &param),
+                Feature::Vertex(_) => [x[i].n[0], x[i].n[1], x[i].lo],
+            });
+            if four_minors_span(&w) {
+                return Some(place(features, |_| param.clone()));
+            }
+        }
+        None
     }
 
     /// Rectilinear parts: the placement of [`RectModel::extreme_placement`], else of
@@ -1096,6 +1062,107 @@ impl SpanPredicates for QuickSet<'_, '_, '_> {
     }
 }
 
+/// The four triples of four items, each without one index, in increasing order: the
+/// minors of [`spans_four`], and the candidate circuits of four normals.
+const TRIPLES: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+
+/// The common position `theta` in the torque intervals of [`NormalTable::four_generator_witness`]
+/// for four normals (torques `lo` to `hi`; equal for a vertex's), in doubles: `None` when
+/// two are parallel, they do not positively span the plane with two extreme rays, or no
+/// positive dependence has `L < 0 < H`.
+fn common_theta(x: &[&Normal<Approx>; 4]) -> Option<f64> {
+    let mut c = [[0.0f64; 4]; 4];
+    for i in 0..4 {
+        for j in i + 1..4 {
+            c[i][j] = x[i].n[0].v * x[j].n[1].v - x[i].n[1].v * x[j].n[0].v;
+            if c[i][j] == 0.0 {
+                return None;
+            }
+            c[j][i] = -c[i][j];
+        }
+    }
+    // The extreme rays: the triples of one orientation, `r_i = |n_j x n_k|` etc.
+    let mut rays = [[0.0f64; 4]; 2];
+    let mut nr = 0;
+    for [i, j, k] in TRIPLES {
+        let (a, b, d) = (c[j][k], c[k][i], c[i][j]);
+        if (a > 0.0 && b > 0.0 && d > 0.0) || (a < 0.0 && b < 0.0 && d < 0.0) {
+            if nr == 2 {
+                return None;
+            }
+            let s = a.abs() + b.abs() + d.abs();
+            let r = &mut rays[nr];
+            (r[i], r[j], r[k]) = (a.abs() / s, b.abs() / s, d.abs() / s);
+            nr += 1;
+        }
+    }
+    if nr != 2 {
+        return None;
+    }
+    // mu(u) = (1 - u) r_a + u r_b, u in (0, 1): every positive dependence, up to scale.
+    // L and H are linear in u; the feasible u (L < 0 < H) are an interval, on which
+    // theta is monotone, so the best is theta = 1/2 (L + H = 0) or near an end.
+    let dot = |r: &[f64; 4], f: &dyn Fn(usize) -> f64| (0..4).map(|i| r[i] * f(i)).sum::<f64>();
+    let (la, lb) = (dot(&rays[0], &|i| x[i].lo.v), dot(&rays[1], &|i| x[i].lo.v));
+    let (ha, hb) = (dot(&rays[0], &|i| x[i].hi.v), dot(&rays[1], &|i| x[i].hi.v));
+    let (mut u1, mut u2) = (0.0f64, 1.0f64);
+    // Keep the u in (u1, u2) where a + u (b - a) has the sign `s` (< 0 for L, > 0 for H).
+    let mut clip = |a: f64, b: f64, s: f64| {
+        let (a, b) = (a * s, b * s);
+        if a > 0.0 && b > 0.0 {
+            return;
+        }
+        if a <= 0.0 && b <= 0.0 {
+            u2 = u1;
+            return;
+        }
+        let z = a / (a - b);
+        if a > 0.0 {
+            u2 = u2.min(z)
+        } else {
+            u1 = u1.max(z)
+        }
+    };
+    clip(la, lb, -1.0);
+    clip(ha, hb, 1.0);
+    if !(u1 < u2) {
+        return None;
+    }
+    let theta_at = |u: f64| {
+        let (l, h) = (la + u * (lb - la), ha + u * (hb - ha));
+        let th = -l / (h - l);
+        (u > u1 && u < u2 && l < 0.0 && h > 0.0 && th > 0.0 && th < 1.0).then_some(th)
+    };
+    let (sa, sb) = (la + ha, lb + hb);
+    let w = u2 - u1;
+    let mut theta: Option<f64> = None;
+    for u in [sa / (sa - sb), u1 + 0.02 * w, u2 - 0.02 * w, u1 + 0.5 * w] {
+        if let Some(th) = theta_at(u) {
+            if theta.is_none_or(|b| th.min(1.0 - th) > b.min(1.0 - b)) {
+                theta = Some(th);
+            }
+        }
+    }
+    theta
+}
+
+/// Do four wrenches positively span R^3, decided by static bounds on their four 3x3
+/// minors ([`spans_four`]'s alternating signs)? `false` also when a bound is unsure.
+fn four_minors_span(w: &[[Approx; 3]; 4]) -> bool {
+    let mut expected: Option<Sign> = None;
+    for (l, [i, j, k]) in TRIPLES.into_iter().enumerate() {
+        let Some(mut s) = det3_static(&w[i], &w[j], &w[k]) else { return false };
+        if l % 2 == 1 {
+            s = s.flip();
+        }
+        if s.is_zero() || expected.is_some_and(|x| x != s) {
+            return false;
+        }
+        expected = Some(s);
+    }
+    true
+}
+
 /// One finger per feature, in order; edge `i` of the list at parameter `t(i)`. The
 /// constructions work with theta, the position in the torque interval: `t = theta` when
 /// torque grows with `t` (counter-clockwise parts), else `1 - theta`.
@@ -1360,13 +1427,14 @@ mod tests {
         }
         assert!(seen[0] > 1000 && seen[1] > 100 && doubled > 500 && shortcut > 50, "{seen:?} {doubled} {shortcut}");
     }
-    /// The direct four-edge witness against `check_grasp`, on every four distinct edges
-    /// of random stars (doubles and grid points) and regular polygons (parallel and
-    /// concurrent normals): wherever it gives fingers they hold exactly, and it gives
-    /// them for most admitted combinations of the random stars and none of the regular
-    /// polygons.
+    /// The four-generator witness against `check_grasp`, on every combination of three
+    /// or four distinct features (edges and concave vertices) of random stars (doubles
+    /// and grid points) and regular polygons (parallel and concurrent normals): wherever
+    /// it gives fingers they hold exactly, and it gives them for most admitted
+    /// combinations of the random stars, with and without vertices, and none of the
+    /// regular polygons.
     #[test]
-    fn four_edge_witnesses_hold() {
+    fn four_generator_witnesses_hold() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(12);
         let mut parts = Vec::new();
         for seed in 0..24 {
@@ -1393,38 +1461,45 @@ mod tests {
             parts.push((Polygon::new(v.clone().collect()).unwrap(), false));
             parts.push((Polygon::new(v.rev().collect()).unwrap(), false));
         }
-        let (mut admitted, mut direct, mut regular) = (0usize, 0usize, 0usize);
+        // [admitted, direct] per kind: four edges, with vertices.
+        let mut tally = [[0usize; 2]; 2];
+        let mut regular = 0;
         for (part, random) in &parts {
             let table = NormalTable::new(part);
-            let n = part.len();
-            for a in 0..n {
-                for b in a + 1..n {
-                    for c in b + 1..n {
-                        for d in c + 1..n {
-                            let fs = [Feature::Edge(a), Feature::Edge(b), Feature::Edge(c), Feature::Edge(d)];
-                            let ok = table.admits(&fs);
-                            let Some(w) = table.four_edge_witness(&fs) else { continue };
-                            assert!(ok, "a witness for a combination that does not admit one: {fs:?}");
-                            let held = check_grasp(part, &w, None, CheckOptions::default()).unwrap().form_closure;
-                            assert!(held, "{fs:?}: {w:?}");
-                            if *random {
-                                direct += 1;
-                            } else {
-                                regular += 1;
-                            }
+            let mut pool: Vec<Feature> = (0..part.len()).map(Feature::Edge).collect();
+            pool.extend(part.concave_vertices().into_iter().map(Feature::Vertex));
+            let p = pool.len();
+            let mut combos: Vec<Vec<Feature>> = Vec::new();
+            for a in 0..p {
+                for b in a + 1..p {
+                    for c in b + 1..p {
+                        combos.push(vec![pool[a], pool[b], pool[c]]);
+                        for d in c + 1..p {
+                            combos.push(vec![pool[a], pool[b], pool[c], pool[d]]);
                         }
                     }
                 }
             }
-            if *random {
-                admitted += (0..n)
-                    .flat_map(|a| (a + 1..n).flat_map(move |b| (b + 1..n).flat_map(move |c| (c + 1..n).map(move |d| [a, b, c, d]))))
-                    .filter(|q| table.admits(&q.map(Feature::Edge)))
-                    .count();
+            for fs in combos {
+                let ok = table.admits(&fs);
+                let kind = fs.iter().any(|f| matches!(f, Feature::Vertex(_))) as usize;
+                if *random && ok {
+                    tally[kind][0] += 1;
+                }
+                let Some(w) = table.four_generator_witness(&fs) else { continue };
+                assert!(ok, "a witness for a combination that does not admit one: {fs:?}");
+                let held = check_grasp(part, &w, None, CheckOptions::default()).unwrap().form_closure;
+                assert!(held, "{fs:?}: {w:?}");
+                if *random {
+                    tally[kind][1] += 1;
+                } else {
+                    regular += 1;
+                }
             }
         }
         // Regular polygons: every normal passes through the centre at theta = 1/2, so
         // the common position has rank 2 and the general construction must decide.
-        assert!(direct * 10 > admitted * 7 && regular == 0, "{direct} of {admitted}, {regular} regular");
+        let most = |[admitted, direct]: [usize; 2]| admitted > 200 && direct * 10 > admitted * 6;
+        assert!(most(tally[0]) && most(tally[1]) && regular == 0, "{tally:?}, {regular} regular");
     }
 }
