@@ -108,13 +108,19 @@ fn main() {
         k += table.witness(f).len();
     }
     println!("witness alone (one thread) {:.3} us ({k})", 1e6 * t0.elapsed().as_secs_f64() / sample.len() as f64);
+    // Split: four distinct edges (most records of general parts), and the rest.
     for four in [true, false] {
-        let sub: Vec<_> = sample.iter().filter(|f| (f.len() == 4 && f.iter().all(|x| matches!(x, immobilize::part::Feature::Edge(_)))) == four).collect();
+        let is_four = |f: &&Vec<immobilize::part::Feature>| {
+            f.len() == 4 && f.iter().all(|x| matches!(x, immobilize::part::Feature::Edge(_)))
+        };
+        let sub: Vec<_> = sample.iter().filter(|f| is_four(f) == four).collect();
         let t0 = Instant::now();
         let mut k = 0;
-        let reps = if std::env::var("WIT").is_ok() && four { 200 } else { 1 };
-        for _ in 0..reps { for f in &sub { k += table.witness(f).len(); } }
-        println!("witness alone, four edges {four}: {} {:.3} us ({k})", sub.len(), 1e6 * t0.elapsed().as_secs_f64() / sub.len() as f64);
+        for f in &sub {
+            k += table.witness(f).len();
+        }
+        let label = if four { "four distinct edges" } else { "other combinations" };
+        println!("  {label}: {} of them, {:.3} us ({k})", sub.len(), 1e6 * t0.elapsed().as_secs_f64() / sub.len().max(1) as f64);
     }
     let gs: Vec<immobilize::enumerate::FormGrasp> = sample.iter().map(|f| immobilize::enumerate::FormGrasp {
         features: f.clone(), redundant: false, witness: table.witness(f), meet: None, region: None }).collect();
