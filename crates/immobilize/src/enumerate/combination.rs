@@ -39,7 +39,7 @@ use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
 
 use crate::closure::positive_span::{separating_pair, spans, spans_four, SpanPredicates};
-use crate::kernel::{cross3, cross_nonzero_static, det2, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};
+use crate::kernel::{cross3, cross_nonzero_static, det2, det3, det3_static, minors4_static, Approx, Dyadic, ExactParam, Ring, Sign};
 use crate::part::{Feature, Finger, FingerError, Polygon};
 use crate::wrench::WrenchSet;
 use super::form_rectilinear::RectModel;
@@ -594,27 +594,15 @@ impl NormalTable<'_> {
         if len < 4 || edge_count == 0 {
             return None;
         }
-        let every_entry = (1u32 << features.len()) - 1;
-        for pick in 0u32..1 << len {
-            if pick.count_ones() != 4 {
-                continue;
-            }
-            let mut q = [0usize; 4];
-            let (mut k, mut owners) = (0, 0u32);
-            for g in (0..len).filter(|&g| pick >> g & 1 == 1) {
-                q[k] = g;
-                k += 1;
-                owners |= 1 << gens[g].1;
-            }
-            if owners != every_entry {
-                continue;
-            }
+        let mut owners = [0u8; 8];
+        (0..len).for_each(|g| owners[g] = gens[g].1 as u8);
+        for q in covering_quads(&owners[..len], features.len()) {
             let x = q.map(|g| gens[g].0);
             let Some(theta) = common_theta(&x) else { continue };
             let t = if self.part.sigma() > 0.0 { theta } else { 1.0 - theta };
             let param = ExactParam::from_f64(t).ok()?;
             let w: [[Approx; 3]; 4] = std::array::from_fn(|i| match features[gens[q[i]].1] {
-                Feature::Edge(e) => self.edge_wrench(e, &param),
+                Feature::Edge(e) => self.edge_wrench_bounded(e, t),
                 Feature::Vertex(_) => [x[i].n[0], x[i].n[1], x[i].lo],
             });
             if four_minors_span(&w) {
@@ -687,6 +675,23 @@ impl NormalTable<'_> {
         let x = &self.edges[edge];
         let (ta, tb) = if self.part.sigma() > 0.0 { (x.lo, x.hi) } else { (x.hi, x.lo) };
         [x.n[0], x.n[1], ta.add(t.approx().mul(tb.add(ta.neg())))]
+    }
+
+    /// [`Self::edge_wrench`] at the double `t`, its torque's error bound a static one:
+    /// a few flops instead of the error-free transformations, for the four-generator
+    /// witness, which needs no exact zeros (a vanishing minor sends it to the general
+    /// construction). With the table's torques `ta`, `tb` within `e_a`, `e_b` of the exact
+    /// ones, `m = t (tb - ta)` and `tau = ta + m` in doubles, the exact torque is within
+    /// `e_a + t (e_a + e_b)` plus the three roundings, `u (|tau| (1 + 2u) + |m| (2 + u) (1
+    /// + 3u))` (`u = 2^-53`), of `tau`; the bound used is about twice that.
+    fn edge_wrench_bounded(&self, edge: usize, t: f64) -> [Approx; 3] {
+        let x = &self.edges[edge];
+        let (ta, tb) = if self.part.sigma() > 0.0 { (x.lo, x.hi) } else { (x.hi, x.lo) };
+        let m = t * (tb.v - ta.v);
+        let tau = ta.v + m;
+        let e = (2.0 * ta.e + tb.e) * (1.0 + 4.0 * f64::EPSILON) + f64::EPSILON * (tau.abs() + 3.0 * m.abs()) + f64::MIN_POSITIVE;
+        let e = if tau.is_finite() && e.is_finite() { e } else { f64::INFINITY };
+        [x.n[0], x.n[1], Approx { v: tau, e }]
     }
 
     /// [`WrenchSet::new`] without friction, its filtered values taken from the table
@@ -994,30 +999,7 @@ impl QuickSet<'_, '_, '_> {
     /// of its edges' normals only): four determinant signs each, a shortcut before
     /// [`separating_pair`]. A superset of a positively spanning set spans.
     fn spanning_four(&self) -> Option<[usize; 4]> {
-        let len = self.len;
-        for drop in 0u32..1 << len {
-            if drop.count_ones() as usize != len - 4 {
-                continue;
-            }
-            // Each dropped generator is one of a vertex finger's two, and the other stays.
-            let ok = (0..len).filter(|&g| drop >> g & 1 == 1).all(|g| {
-                let mate = if g > 0 && self.finger[g - 1] == self.finger[g] { Some(g - 1) } else if g + 1 < len && self.finger[g + 1] == self.finger[g] { Some(g + 1) } else { None };
-                mate.is_some_and(|m| drop >> m & 1 == 0)
-            });
-            if !ok {
-                continue;
-            }
-            let mut q = [0usize; 4];
-            let mut k = 0;
-            for g in (0..len).filter(|&g| drop >> g & 1 == 0) {
-                q[k] = g;
-                k += 1;
-            }
-            if spans_four(self, q) {
-                return Some(q);
-            }
-        }
-        None
+        covering_quads(&self.finger[..self.len], self.fingers.len()).find(|&q| spans_four(self, q))
     }
 }
 
@@ -1060,6 +1042,18 @@ impl SpanPredicates for QuickSet<'_, '_, '_> {
         }
         self.exact().parallel(i, j)
     }
+}
+
+/// The four-subsets of the generators `0..owners.len()` (in increasing order) that keep
+/// at least one generator of each of the `entries` owners, `owners[g]` the owner of `g`.
+/// Nested loops: a population count is a dozen instructions without the POPCNT
+/// extension, and there are at most 70 subsets.
+fn covering_quads(owners: &[u8], entries: usize) -> impl Iterator<Item = [usize; 4]> + '_ {
+    let len = owners.len();
+    let every = (1u32 << entries) - 1;
+    (0..len)
+        .flat_map(move |a| (a + 1..len).flat_map(move |b| (b + 1..len).flat_map(move |c| (c + 1..len).map(move |d| [a, b, c, d]))))
+        .filter(move |q| q.iter().fold(0u32, |o, &g| o | 1 << owners[g]) == every)
 }
 
 /// The four triples of four items, each without one index, in increasing order: the
@@ -1150,8 +1144,8 @@ fn common_theta(x: &[&Normal<Approx>; 4]) -> Option<f64> {
 /// minors ([`spans_four`]'s alternating signs)? `false` also when a bound is unsure.
 fn four_minors_span(w: &[[Approx; 3]; 4]) -> bool {
     let mut expected: Option<Sign> = None;
-    for (l, [i, j, k]) in TRIPLES.into_iter().enumerate() {
-        let Some(mut s) = det3_static(&w[i], &w[j], &w[k]) else { return false };
+    for (l, s) in minors4_static(w).into_iter().enumerate() {
+        let Some(mut s) = s else { return false };
         if l % 2 == 1 {
             s = s.flip();
         }
@@ -1369,6 +1363,49 @@ mod tests {
     use crate::closure::{check_grasp, CheckOptions};
     use rand::{Rng, SeedableRng};
 
+    /// The static torque bound of the four-generator witness against the exact torque
+    /// (rationals), on random stars with coordinates that are not small integers, both
+    /// orientations, and parameters anywhere in `(0, 1)`.
+    #[test]
+    fn bounded_edge_torques_contain_the_exact_ones() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(21);
+        let mut checked = 0;
+        for seed in 0..40 {
+            let Ok(star) = random_star(&mut rng, 5 + seed % 9, false) else { continue };
+            let v: Vec<[f64; 2]> = (0..star.len()).map(|i| star.vertex(i).map(|x| x * 37.1 + 1000.3)).collect();
+            let v = if seed % 2 == 0 { v } else { v.into_iter().rev().collect() };
+            let part = Polygon::new(v).unwrap();
+            let table = NormalTable::new(&part);
+            for e in 0..part.len() {
+                let exact = &normals::<Dyadic>(&part, &[Feature::Edge(e)])[0];
+                let (ta, tb) = if part.sigma() > 0.0 { (&exact.lo, &exact.hi) } else { (&exact.hi, &exact.lo) };
+                let (ta, tb) = (rational(ta), rational(tb));
+                for _ in 0..50 {
+                    let t: f64 = rng.gen_range(0.0..1.0);
+                    let w = table.edge_wrench_bounded(e, t);
+                    let want = &ta + BigRational::from_float(t).unwrap() * (&tb - &ta);
+                    let off = (want - BigRational::from_float(w[2].v).unwrap()).abs();
+                    assert!(off <= BigRational::from_float(w[2].e).unwrap(), "edge {e} t {t}: {w:?}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 10_000, "{checked}");
+    }
+
+    /// A random star polygon of `n` vertices (radii 1 to 3), with its vertices rounded
+    /// to a grid of quarters when `grid` (collinear and parallel edges, exact data).
+    fn random_star(rng: &mut rand::rngs::StdRng, n: usize, grid: bool) -> Result<Polygon, crate::part::PolygonError> {
+        let mut ang: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
+        ang.sort_by(f64::total_cmp);
+        let v = ang.iter().map(|&a| {
+            let r = rng.gen_range(1.0..3.0);
+            let p = [r * a.cos(), r * a.sin()];
+            if grid { [(p[0] * 4.0).round(), (p[1] * 4.0).round()] } else { p }
+        });
+        Polygon::new(v.collect())
+    }
+
     /// The quick wrench set's decision against `check_grasp` on random placements of
     /// two to four fingers on random star polygons (doubles, and rounded to a grid),
     /// with doubled edges at one parameter (one wrench twice) and at two.
@@ -1379,17 +1416,7 @@ mod tests {
         let (mut doubled, mut shortcut) = (0, 0);
         for seed in 0..40 {
             let n = 6 + seed % 10;
-            let mut ang: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
-            ang.sort_by(f64::total_cmp);
-            let v: Vec<[f64; 2]> = ang
-                .iter()
-                .map(|&a| {
-                    let r = rng.gen_range(1.0..3.0);
-                    let p = [r * a.cos(), r * a.sin()];
-                    if seed % 2 == 0 { p } else { [(p[0] * 4.0).round(), (p[1] * 4.0).round()] }
-                })
-                .collect();
-            let Ok(part) = Polygon::new(v) else { continue };
+            let Ok(part) = random_star(&mut rng, n, seed % 2 == 1) else { continue };
             let table = NormalTable::new(&part);
             let cv = part.concave_vertices();
             for _ in 0..400 {
@@ -1439,17 +1466,7 @@ mod tests {
         let mut parts = Vec::new();
         for seed in 0..24 {
             let n = 6 + seed % 7;
-            let mut ang: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
-            ang.sort_by(f64::total_cmp);
-            let v: Vec<[f64; 2]> = ang
-                .iter()
-                .map(|&a| {
-                    let r = rng.gen_range(1.0..3.0);
-                    let p = [r * a.cos(), r * a.sin()];
-                    if seed % 2 == 0 { p } else { [(p[0] * 4.0).round(), (p[1] * 4.0).round()] }
-                })
-                .collect();
-            if let Ok(part) = Polygon::new(v) {
+            if let Ok(part) = random_star(&mut rng, n, seed % 2 == 1) {
                 parts.push((part, true));
             }
         }
