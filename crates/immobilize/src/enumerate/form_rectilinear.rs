@@ -333,62 +333,41 @@ impl RectModel {
     /// doubles compare as the exact coordinates do (the rounded difference of two doubles
     /// has the sign of their exact difference), so `decide` on the doubles is exact.
     pub fn holds_at(&self, part: &Polygon, ms: &[Feature], ts: &[f64]) -> Option<bool> {
+        use crate::kernel::{Approx, Sign};
         if ms.len() > 4 {
             return None;
         }
-        let (c, edge_at, len) = self.entry_contacts(ms);
-        self.holds_at_bounded(part, ms, ts, c, &edge_at, len).or_else(|| self.holds_at_tracked(part, ms, ts, c, &edge_at, len))
+        let contacts = self.entry_contacts(ms);
+        // First a static bound on each placed coordinate (`placed_coordinate`); placements
+        // on or next to another contact then go to the error-tracking filter, where a
+        // coordinate that is exactly a double compares exactly.
+        let bounded = |a: f64, b: f64, t: f64| placed_coordinate(a, b, t).map(|(v, e)| Approx { v, e });
+        let apart = |p: &Approx, q: &Approx| certainly_apart(p.v, p.e, q.v, q.e);
+        let tracked = |a: f64, b: f64, t: f64| {
+            let (a, b, t) = (Approx::exact(a), Approx::exact(b), Approx::exact(t));
+            Some(a.add(t.mul(b.add(a.neg())))).filter(|p| p.v.is_finite() && p.e.is_finite())
+        };
+        let signed = |p: &Approx, q: &Approx| matches!(p.add(q.neg()).sign(), Some(Sign::Positive | Sign::Negative));
+        Self::holds_placed(part, ms, ts, contacts, bounded, apart)
+            .or_else(|| Self::holds_placed(part, ms, ts, contacts, tracked, signed))
     }
 
-    /// [`RectModel::holds_at`] with a static bound on each placed coordinate: `None` when
-    /// two contacts on an axis come closer than their bounds (a placement on or next to
-    /// another contact). Computed `d = b - a`, `m = t d`, `p = a + m` round three times,
-    /// so `|p - exact| <= u (|p| (1 + 2u) + |m| (2 + u) (1 + 3u))`, `u = 2^-53`; the bound
-    /// used ([`placed_coordinate`]) is about twice that and covers underflow with
-    /// `f64::MIN_POSITIVE`.
-    fn holds_at_bounded(
-        &self,
+    /// [`RectModel::holds_at`] with one filter: `place(a, b, t)` gives an edge finger's
+    /// coordinate `a + t (b - a)` with an error bound, and `apart(p, q)` certifies that
+    /// two filtered coordinates differ (asked of the pairs on one axis with an error);
+    /// `None` when a coordinate or a pair cannot be certified. Computed `d = b - a`,
+    /// `m = t d`, `p = a + m` round three times, so the static bound of
+    /// [`placed_coordinate`] is `|p - exact| <= u (|p| (1 + 2u) + |m| (2 + u) (1 + 3u))`,
+    /// `u = 2^-53`, doubled, with `f64::MIN_POSITIVE` for underflow.
+    fn holds_placed(
         part: &Polygon,
         ms: &[Feature],
         ts: &[f64],
-        mut c: [(u8, f64, f64); 8],
-        edge_at: &[usize; 4],
-        len: usize,
+        (mut c, edge_at, len): ([(u8, f64, f64); 8], [usize; 4], usize),
+        place: impl Fn(f64, f64, f64) -> Option<crate::kernel::Approx>,
+        apart: impl Fn(&crate::kernel::Approx, &crate::kernel::Approx) -> bool,
     ) -> Option<bool> {
-        let mut err = [0.0f64; 8];
-        for (i, &f) in ms.iter().enumerate() {
-            if let Feature::Edge(e) = f {
-                let k = edge_at[i];
-                let (a, b) = part.edge(e);
-                let axis = if c[k].0 <= W { 1 } else { 0 };
-                let (p, bound) = placed_coordinate(a[axis], b[axis], ts[i])?;
-                err[k] = bound;
-                c[k] = (c[k].0, p, p);
-            }
-        }
-        for i in 0..len {
-            for j in i + 1..len {
-                let same_axis = (c[i].0 <= W) == (c[j].0 <= W);
-                if same_axis && (err[i] > 0.0 || err[j] > 0.0) && !certainly_apart(c[i].1, err[i], c[j].1, err[j]) {
-                    return None;
-                }
-            }
-        }
-        Some(decide(&c[..len]))
-    }
-
-    /// [`RectModel::holds_at`] on the error-tracking filter: a placed coordinate that is
-    /// exactly a double compares exactly (a placement on a contact is decided).
-    fn holds_at_tracked(
-        &self,
-        part: &Polygon,
-        ms: &[Feature],
-        ts: &[f64],
-        mut c: [(u8, f64, f64); 8],
-        edge_at: &[usize; 4],
-        len: usize,
-    ) -> Option<bool> {
-        use crate::kernel::{Approx, Sign};
+        use crate::kernel::Approx;
         // Vertex contacts are exact points; edge contacts get their placed coordinate.
         let mut at: [Approx; 8] = std::array::from_fn(|j| Approx::exact(c[j].1));
         for (i, &f) in ms.iter().enumerate() {
@@ -396,11 +375,7 @@ impl RectModel {
                 let k = edge_at[i];
                 let (a, b) = part.edge(e);
                 let axis = if c[k].0 <= W { 1 } else { 0 };
-                let (a, b, t) = (Approx::exact(a[axis]), Approx::exact(b[axis]), Approx::exact(ts[i]));
-                let p = a.add(t.mul(b.add(a.neg())));
-                if !p.v.is_finite() || !p.e.is_finite() {
-                    return None;
-                }
+                let p = place(a[axis], b[axis], ts[i])?;
                 at[k] = p;
                 c[k] = (c[k].0, p.v, p.v);
             }
@@ -408,11 +383,8 @@ impl RectModel {
         for i in 0..len {
             for j in i + 1..len {
                 let same_axis = (c[i].0 <= W) == (c[j].0 <= W);
-                if same_axis && (at[i].e > 0.0 || at[j].e > 0.0) {
-                    match at[i].add(at[j].neg()).sign() {
-                        Some(Sign::Positive | Sign::Negative) => {}
-                        _ => return None,
-                    }
+                if same_axis && (at[i].e > 0.0 || at[j].e > 0.0) && !apart(&at[i], &at[j]) {
+                    return None;
                 }
             }
         }
@@ -421,7 +393,7 @@ impl RectModel {
 }
 
 /// `a + t (b - a)` in doubles and a bound on its distance from the exact value (see
-/// [`RectModel::holds_at_bounded`]); `None` on overflow.
+/// [`RectModel::holds_placed`]); `None` on overflow.
 fn placed_coordinate(a: f64, b: f64, t: f64) -> Option<(f64, f64)> {
     let m = t * (b - a);
     let p = a + m;
