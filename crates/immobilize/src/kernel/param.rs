@@ -15,7 +15,8 @@ use super::{Approx, Dyadic, Sign};
 enum Repr {
     Double(f64),
     /// Boxed: a double is the common case, and a finger (an edge and its parameter) then
-    /// stays three words, which a batch of millions of records moves around.
+    /// stays a few words (not a hundred bytes), which a batch of millions of records moves
+    /// around.
     Ratio(Box<Ratio>),
 }
 
