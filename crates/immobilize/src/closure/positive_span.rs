@@ -11,7 +11,7 @@
 //! generators, each decided exactly (filter, then exact fallback), stopping at the first
 //! separating pair. The failing pair is kept as an exact certificate.
 
-use crate::kernel::{cross3, primitive_direction, Dyadic, Sign};
+use crate::kernel::{cross3, primitive_direction, Dyadic, Sign, MINOR_TRIPLES};
 use crate::wrench::WrenchSet;
 
 /// A wrench c with `c . g >= 0` for every generator g: the fingers cannot resist the
@@ -56,17 +56,17 @@ impl Separator {
 /// exactly when the four coefficients are nonzero and of one sign (the origin strictly
 /// inside their tetrahedron, thesis Theorem 2.1). Four predicates.
 pub fn spans_four<P: SpanPredicates + ?Sized>(ws: &P, q: [usize; 4]) -> bool {
+    let minors = MINOR_TRIPLES.iter().map(|&[a, b, c]| Some(ws.orient(q[a], q[b], q[c])));
+    minors_alternate(minors)
+}
+
+/// Cramer's rule of [`spans_four`] on the signs of the four minors `D_l` (the triples of
+/// [`MINOR_TRIPLES`], in order): do the `(-1)^l D_l` all have one nonzero sign? Stops at
+/// the first that does not; `None` (a sign not decided) counts as failing.
+pub fn minors_alternate(minors: impl IntoIterator<Item = Option<Sign>>) -> bool {
     let mut expected: Option<Sign> = None;
-    for l in 0..4 {
-        let mut rest = [0usize; 3];
-        let mut r = 0;
-        for (x, &g) in q.iter().enumerate() {
-            if x != l {
-                rest[r] = g;
-                r += 1;
-            }
-        }
-        let mut s = ws.orient(rest[0], rest[1], rest[2]);
+    for (l, s) in minors.into_iter().enumerate() {
+        let Some(mut s) = s else { return false };
         if l % 2 == 1 {
             s = s.flip();
         }

@@ -38,8 +38,8 @@ use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
 
-use crate::closure::positive_span::{separating_pair, spans, spans_four, SpanPredicates};
-use crate::kernel::{cross3, cross_nonzero_static, det2, det3, det3_static, minors4_static, Approx, Dyadic, ExactParam, Ring, Sign};
+use crate::closure::positive_span::{minors_alternate, separating_pair, spans, spans_four, SpanPredicates};
+use crate::kernel::{cross3, cross_nonzero_static, det2, det3, det3_static, minors4_static, Approx, Dyadic, ExactParam, Ring, Sign, MINOR_TRIPLES};
 use crate::part::{Feature, Finger, FingerError, Polygon};
 use crate::wrench::WrenchSet;
 use super::form_rectilinear::RectModel;
@@ -551,7 +551,7 @@ impl NormalTable<'_> {
     /// doubles. Every edge finger sits at one common position `theta` in its torque
     /// interval, for a positive dependence `mu` of the four normals with `sum mu_i
     /// tau_i(theta) = 0`; the four generators are confirmed to span by the signs of their
-    /// four 3x3 minors (as [`spans_four`]) on static bounds, and a superset of a
+    /// four 3x3 minors ([`minors_alternate`] on [`minors4_static`]), and a superset of a
     /// spanning set spans. Four distinct edges have one choice of generators; a vertex
     /// with three edges two (one of its normals), two vertices with two edges four.
     ///
@@ -561,7 +561,7 @@ impl NormalTable<'_> {
     /// `L(mu)` and `H(mu)` the dependence's torque sums at the low and high ends (equal on
     /// a vertex's normals), `theta = -L / (H - L)` places every edge finger, and the best
     /// `mu` on the segment between the rays is read off in closed form (see
-    /// [`Self::common_theta`]). `None`, for the general construction to decide, when the
+    /// [`common_theta`]). `None`, for the general construction to decide, when the
     /// features are not one finger each, no choice of generators gives a `theta` in
     /// doubles, or no bound decides the minors (the common position has rank 2 when the
     /// four lines of force are concurrent).
@@ -605,7 +605,8 @@ impl NormalTable<'_> {
                 Feature::Edge(e) => self.edge_wrench_bounded(e, t),
                 Feature::Vertex(_) => [x[i].n[0], x[i].n[1], x[i].lo],
             });
-            if four_minors_span(&w) {
+            // Decided on static bounds alone; an undecided minor sends it to the fallback.
+            if minors_alternate(minors4_static(&w)) {
                 return Some(place(features, |_| param.clone()));
             }
         }
@@ -1056,10 +1057,6 @@ fn covering_quads(owners: &[u8], entries: usize) -> impl Iterator<Item = [usize;
         .filter(move |q| q.iter().fold(0u32, |o, &g| o | 1 << owners[g]) == every)
 }
 
-/// The four triples of four items, each without one index, in increasing order: the
-/// minors of [`spans_four`], and the candidate circuits of four normals.
-const TRIPLES: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
-
 /// The common position `theta` in the torque intervals of [`NormalTable::four_generator_witness`]
 /// for four normals (torques `lo` to `hi`; equal for a vertex's), in doubles: `None` when
 /// two are parallel, they do not positively span the plane with two extreme rays, or no
@@ -1078,7 +1075,7 @@ fn common_theta(x: &[&Normal<Approx>; 4]) -> Option<f64> {
     // The extreme rays: the triples of one orientation, `r_i = |n_j x n_k|` etc.
     let mut rays = [[0.0f64; 4]; 2];
     let mut nr = 0;
-    for [i, j, k] in TRIPLES {
+    for [i, j, k] in MINOR_TRIPLES {
         let (a, b, d) = (c[j][k], c[k][i], c[i][j]);
         if (a > 0.0 && b > 0.0 && d > 0.0) || (a < 0.0 && b < 0.0 && d < 0.0) {
             if nr == 2 {
@@ -1138,23 +1135,6 @@ fn common_theta(x: &[&Normal<Approx>; 4]) -> Option<f64> {
         }
     }
     theta
-}
-
-/// Do four wrenches positively span R^3, decided by static bounds on their four 3x3
-/// minors ([`spans_four`]'s alternating signs)? `false` also when a bound is unsure.
-fn four_minors_span(w: &[[Approx; 3]; 4]) -> bool {
-    let mut expected: Option<Sign> = None;
-    for (l, s) in minors4_static(w).into_iter().enumerate() {
-        let Some(mut s) = s else { return false };
-        if l % 2 == 1 {
-            s = s.flip();
-        }
-        if s.is_zero() || expected.is_some_and(|x| x != s) {
-            return false;
-        }
-        expected = Some(s);
-    }
-    true
 }
 
 /// One finger per feature, in order; edge `i` of the list at parameter `t(i)`. The
@@ -1454,6 +1434,7 @@ mod tests {
         }
         assert!(seen[0] > 1000 && seen[1] > 100 && doubled > 500 && shortcut > 50, "{seen:?} {doubled} {shortcut}");
     }
+
     /// The four-generator witness against `check_grasp`, on every combination of three
     /// or four distinct features (edges and concave vertices) of random stars (doubles
     /// and grid points) and regular polygons (parallel and concurrent normals): wherever

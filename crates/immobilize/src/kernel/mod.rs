@@ -28,7 +28,7 @@ pub use dyadic::{primitive_direction, Dyadic};
 pub use param::ExactParam;
 pub use ring::{cross3, det2, det3, dot3, Ring};
 pub use sign::Sign;
-pub use static_filter::{cross_nonzero_static, det3_static, minors4_static, orient3};
+pub use static_filter::{cross_nonzero_static, det3_static, minors4_static, orient3, MINOR_TRIPLES};
 
 /// Orientation of three points: the exact sign of `(b - a) x (c - a)`.
 ///

@@ -48,8 +48,12 @@ pub fn det3_static(a: &[Approx; 3], b: &[Approx; 3], c: &[Approx; 3]) -> Option<
     }
 }
 
+/// The four triples of four rows, each without one index (the `l`-th without row `l`),
+/// in increasing order: the minors `D_l` of Cramer's rule for four wrenches.
+pub const MINOR_TRIPLES: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
+
 /// The signs of the four 3x3 minors of four rows, `det(w[j], w[k], w[l])` for the
-/// triples `[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]`, each where a static bound decides
+/// triples of [`MINOR_TRIPLES`], each where a static bound decides
 /// it, the bound of [`det3_static`]. Each minor is expanded along the torque column,
 /// `t_a (b x c) - t_b (a x c) + t_c (a x b)` with the 2x2 cross products of the first two
 /// columns shared among the minors: [`det3_static`]'s formula on a cyclic permutation of
@@ -71,8 +75,7 @@ pub fn minors4_static(w: &[[Approx; 3]; 4]) -> [Option<Sign>; 4] {
     }
     let exact: [bool; 4] = std::array::from_fn(|i| w[i].iter().all(|x| x.e == 0.0));
     let m = w.iter().flatten().fold(1.0f64, |m, x| m.max(x.v.abs() + x.e));
-    const TRIPLES: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
-    TRIPLES.map(|[a, b, cc]| {
+    MINOR_TRIPLES.map(|[a, b, cc]| {
         let (ta, tb, tc) = (v(a, 2), v(b, 2), v(cc, 2));
         let d = ta * c[b][cc] - tb * c[a][cc] + tc * c[a][b];
         let perm = ta.abs() * p[b][cc] + tb.abs() * p[a][cc] + tc.abs() * p[a][b];
@@ -125,7 +128,7 @@ pub fn orient3(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> Sign {
 
 #[cfg(test)]
 mod tests {
-    use super::{det3_static, minors4_static, orient3};
+    use super::{det3_static, minors4_static, orient3, MINOR_TRIPLES};
     use crate::kernel::{Approx, Sign};
     use rand::{Rng, SeedableRng};
 
@@ -150,8 +153,7 @@ mod tests {
             let err = if k % 3 == 0 { 0.0 } else { rng.gen_range(0.0..1e-9) };
             let w: [[Approx; 3]; 4] = rows.map(|r| r.map(|x| Approx { v: x, e: err * x.abs() }));
             let got = minors4_static(&w);
-            const TRIPLES: [[usize; 3]; 4] = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
-            for (l, [a, b, c]) in TRIPLES.into_iter().enumerate() {
+            for (l, [a, b, c]) in MINOR_TRIPLES.into_iter().enumerate() {
                 let single = det3_static(&w[a], &w[b], &w[c]);
                 match got[l] {
                     Some(s) => {
