@@ -17,8 +17,8 @@ use immobilize::closure::{check_batch, check_grasp, BatchOptions, BatchResult, C
 const BATCH_CHUNK: usize = 1 << 16;
 use immobilize::enumerate::{
     count_force_polygon_progress, count_form_polygon_progress, count_second_order_polygon_progress,
-    enumerate_force_polygon_batched, enumerate_form_polygon_batched, enumerate_second_order_polygon_batched,
-    ForceOptions, FormGrasp, FormOptions, RankOptions, SecondOrderOptions,
+    enumerate_force_polygon_batched, enumerate_form_polygon_batched, enumerate_form_polygon_pipelined,
+    enumerate_second_order_polygon_batched, ForceOptions, FormGrasp, FormOptions, RankOptions, SecondOrderOptions,
 };
 use immobilize::io::{BackgroundWriter, PatchShape, RecordFormat, RecordKind, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
@@ -506,9 +506,7 @@ impl Polygon {
         let mut sink = open_sink(path.as_deref(), append)?;
         let result = py.detach(|| -> std::io::Result<u64> {
             let mut w = RecordWriter::of_kind(&mut sink, fmt, &job.kind())?;
-            in_fork_safe_pool(|| {
-                job.run(&self.inner, |gs| w.form_batch(gs), |done, total| report(&progress, done, total))
-            })?;
+            in_fork_safe_pool(|| job.write(&self.inner, &mut w, |done, total| report(&progress, done, total)))?;
             let n = w.finish()?;
             sink.finish()?;
             Ok(n)
@@ -816,6 +814,29 @@ impl Job {
             Job::Force(o) => RecordKind::Force { mu: o.mu.clone() },
             Job::SecondOrder(_) => RecordKind::SecondOrder,
             Job::Ranked(..) => RecordKind::FormRanked,
+        }
+    }
+
+    /// Runs the job, writing its records with `w`. Form-closure records are rendered on
+    /// the worker threads, as their witnesses are, while the enumeration goes on.
+    fn write<W: std::io::Write>(
+        &self,
+        part: &EnginePolygon,
+        w: &mut RecordWriter<W>,
+        progress: impl FnMut(u64, u64) -> bool,
+    ) -> std::io::Result<()> {
+        match self {
+            Job::Form(o) => {
+                let shape = w.shape().clone();
+                enumerate_form_polygon_pipelined(
+                    part,
+                    *o,
+                    |gs| (shape.render_all(&gs), gs.len()),
+                    |(bytes, k)| w.rendered(&bytes, k),
+                    progress,
+                )
+            }
+            _ => self.run(part, |gs| w.form_batch(gs), progress),
         }
     }
 

@@ -4,10 +4,11 @@
 //! `cargo run --release -p immobilize --example record_cost -- comb 100` (or `star N`, or
 //! `file PATH` with one vertex `x y` per line). With `ONLY=k` in the environment, ten
 //! runs of one stage only (0: enumerate, 3: with witnesses, 1: rendered on one thread,
-//! 2: rendered and written to /dev/null), for profiling; `RUNS=k` for k runs instead
+//! 2: rendered and written to /dev/null, 4: rendered on the workers of the pipeline and
+//! written to /dev/null), for profiling; `RUNS=k` for k runs instead
 //! (one under `valgrind --tool=cachegrind`, whose instruction counts are steadier than
 //! times on a shared machine).
-use immobilize::enumerate::{enumerate_form_polygon_batched, FormOptions};
+use immobilize::enumerate::{enumerate_form_polygon_batched, enumerate_form_polygon_pipelined, FormOptions};
 use immobilize::io::{BackgroundWriter, RecordFormat, RecordKind, RecordShape, RecordWriter};
 use immobilize::part::Polygon;
 use std::time::Instant;
@@ -64,6 +65,14 @@ fn main() {
         {
             let mut w = RecordWriter::of_kind(&mut bg, RecordFormat::Jsonl, &RecordKind::Form).unwrap();
             let opts = FormOptions { witnesses, ..FormOptions::default() };
+            if sink == 4 {
+                // As `write_grasps`: rendered on the workers, written in order.
+                let shape = w.shape().clone();
+                enumerate_form_polygon_pipelined(&part, opts, |gs| (shape.render_all(&gs), gs.len()), |(b, k)| {
+                    count += k as u64;
+                    w.rendered(&b, k)
+                }, |_, _| true).unwrap();
+            } else {
             enumerate_form_polygon_batched(&part, opts, |gs| {
                 count += gs.len() as u64;
                 match sink {
@@ -78,6 +87,7 @@ fn main() {
                     _ => Ok(()),
                 }
             }, |_, _| true).unwrap();
+            }
             w.finish().unwrap();
         }
         bg.finish().unwrap();
@@ -87,7 +97,7 @@ fn main() {
     if let Ok(m) = std::env::var("ONLY") {
         let runs = std::env::var("RUNS").map_or(10, |r| r.parse().expect("RUNS is a number"));
         for _ in 0..runs {
-            time("only", m != "0", m.parse().expect("ONLY is 0 to 3"));
+            time("only", m != "0", m.parse().expect("ONLY is 0 to 4"));
         }
         return;
     }
@@ -95,6 +105,7 @@ fn main() {
     time("enumerate + witnesses", true, 0);
     time("+ render (one thread)", true, 1);
     time("+ render, write /dev/null", true, 2);
+    time("pipelined, write /dev/null", true, 4);
     // One thread: the witness alone, per combination.
     let mut sample = Vec::new();
     enumerate_form_polygon_batched(&part, FormOptions { witnesses: false, ..FormOptions::default() }, |gs| {

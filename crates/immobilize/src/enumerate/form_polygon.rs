@@ -192,14 +192,17 @@ pub fn enumerate_form_polygon(
 }
 
 /// [`enumerate_form_polygon`] delivering the grasps in order, a batch at a time, so that
-/// the caller can render them in parallel.
+/// the caller can render them in parallel. With witnesses, they are built on the
+/// worker threads while the enumeration goes on (see [`enumerate_form_polygon_pipelined`]).
 pub fn enumerate_form_polygon_batched(
     part: &Polygon,
     opts: FormOptions,
     mut emit_batch: impl FnMut(&[FormGrasp]) -> std::io::Result<()>,
     progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
-    const BATCH: usize = 4096;
+    if opts.witnesses {
+        return enumerate_form_polygon_pipelined(part, opts, |b| b, |b| emit_batch(&b), progress);
+    }
     let mut pending: Vec<FormGrasp> = Vec::with_capacity(BATCH);
     run(
         part,
@@ -220,6 +223,93 @@ pub fn enumerate_form_polygon_batched(
         emit_batch(&pending)?;
     }
     Ok(())
+}
+
+/// Grasps per batch of the batched and pipelined enumerations.
+const BATCH: usize = 4096;
+/// Batches of the pipelined enumeration that may be in work at once (memory stays
+/// flat: the enumeration waits for the oldest when there are more).
+const IN_FLIGHT: usize = 4;
+
+/// The enumeration as a pipeline. The calling thread enumerates, a batch of grasps at a
+/// time; each batch gets its witnesses (with `opts.witnesses`) and then `finish` on a
+/// worker thread of the current rayon pool, while the calling thread goes on
+/// enumerating; `emit` receives the finished batches on the calling thread, in order.
+/// `finish` renders records, say, so that enumeration, witnesses, rendering and writing
+/// overlap on every core. `progress` is called on the calling thread, as in
+/// [`enumerate_form_polygon`].
+pub fn enumerate_form_polygon_pipelined<T: Send>(
+    part: &Polygon,
+    opts: FormOptions,
+    finish: impl Fn(Vec<FormGrasp>) -> T + Sync,
+    mut emit: impl FnMut(T) -> std::io::Result<()>,
+    progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<()> {
+    let table = NormalTable::new(part);
+    let (table, finish, witnesses) = (&table, &finish, opts.witnesses);
+    let inner = FormOptions { witnesses: false, ..opts };
+    rayon::in_place_scope(|s| {
+        let mut flight: std::collections::VecDeque<std::sync::mpsc::Receiver<T>> = Default::default();
+        let launch = |batch: Vec<FormGrasp>, flight: &mut std::collections::VecDeque<_>| {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<T>(1);
+            s.spawn(move |_| {
+                let mut batch = batch;
+                if witnesses {
+                    for g in &mut batch {
+                        g.witness = table.witness(&g.features);
+                    }
+                }
+                let _ = tx.send(finish(batch));
+            });
+            flight.push_back(rx);
+        };
+        let mut pending: Vec<FormGrasp> = Vec::with_capacity(BATCH);
+        let r = run(
+            part,
+            inner,
+            FourEdges::Emit,
+            None,
+            |g| {
+                pending.push(g);
+                if pending.len() >= BATCH {
+                    if flight.len() >= IN_FLIGHT {
+                        emit(wait_for(flight.pop_front().expect("in flight"))?)?;
+                    }
+                    launch(std::mem::replace(&mut pending, Vec::with_capacity(BATCH)), &mut flight);
+                }
+                Ok(())
+            },
+            progress,
+        );
+        if r.is_ok() && !pending.is_empty() {
+            launch(pending, &mut flight);
+        }
+        // After an error the batches in work are finished (the scope waits for them)
+        // but not emitted.
+        r?;
+        while let Some(rx) = flight.pop_front() {
+            emit(wait_for(rx)?)?;
+        }
+        Ok(())
+    })
+}
+
+/// The result of a batch in work. On a worker thread, pending jobs of the pool run
+/// meanwhile (the batch may wait in this thread's own queue); elsewhere it blocks.
+fn wait_for<T>(rx: std::sync::mpsc::Receiver<T>) -> std::io::Result<T> {
+    let lost = || std::io::Error::other("a batch of witnesses was lost (a bug: please report it)");
+    loop {
+        match rx.try_recv() {
+            Ok(t) => return Ok(t),
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => return Err(lost()),
+            Err(std::sync::mpsc::TryRecvError::Empty) => {}
+        }
+        match rayon::yield_now() {
+            Some(rayon::Yield::Executed) => continue,
+            // Nothing else is pending: the batch is in work on another thread.
+            _ => return rx.recv().map_err(|_| lost()),
+        }
+    }
 }
 
 /// Counts per combination type (see [`combination_type`]), without witnesses; four-edge
@@ -853,6 +943,62 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The pipeline emits the records of the one-at-a-time enumeration, witnesses
+    /// included, in the same order, whether it waits on a worker thread of a pool of one
+    /// or two threads or outside the pool; an error of `emit` or an interruption ends it.
+    #[test]
+    fn the_pipeline_keeps_the_order() {
+        let p = random_part(7, 40, false);
+        let opts = FormOptions::default();
+        let mut want = Vec::new();
+        enumerate_form_polygon(&p, opts, |g| Ok(want.push(g)), |_, _| true).unwrap();
+        assert!(want.len() > (IN_FLIGHT + 2) * BATCH, "{} records: too few to fill the pipeline", want.len());
+        assert!(want.iter().all(|g| !g.witness.is_empty()));
+        let piped = || {
+            let mut got: Vec<FormGrasp> = Vec::new();
+            let mut sizes = Vec::new();
+            enumerate_form_polygon_pipelined(
+                &p,
+                opts,
+                |b| b,
+                |b| {
+                    sizes.push(b.len());
+                    got.extend(b);
+                    Ok(())
+                },
+                |_, _| true,
+            )
+            .unwrap();
+            assert!(sizes.iter().rev().skip(1).all(|&k| k == BATCH), "{sizes:?}");
+            got
+        };
+        assert!(piped() == want, "outside the pool");
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            assert!(pool.install(piped) == want, "on a worker of {threads}");
+        }
+        // An error of `emit` is returned; the batches in work are dropped.
+        let mut calls = 0;
+        let e = enumerate_form_polygon_pipelined(
+            &p,
+            opts,
+            |b| b.len(),
+            |_| {
+                calls += 1;
+                if calls == 2 {
+                    Err(std::io::Error::other("disk full"))
+                } else {
+                    Ok(())
+                }
+            },
+            |_, _| true,
+        )
+        .unwrap_err();
+        assert_eq!((e.to_string().as_str(), calls), ("disk full", 2));
+        let e = enumerate_form_polygon_pipelined(&p, opts, |b| b, |_| Ok(()), |done, _| done < 3).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::Interrupted);
     }
 
     fn comb(teeth: usize) -> Polygon {

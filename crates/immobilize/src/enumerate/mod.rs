@@ -20,7 +20,7 @@ pub use force_polygon::{
 };
 pub use form_polygon::{
     combination_type, count_form_polygon, count_form_polygon_progress, enumerate_form_polygon,
-    enumerate_form_polygon_batched, feature_counts_form_polygon, sample_form_polygon, FormGrasp, FormOptions,
+    enumerate_form_polygon_batched, enumerate_form_polygon_pipelined, feature_counts_form_polygon, sample_form_polygon, FormGrasp, FormOptions,
 };
 pub use form_region::{
     best_region, enumerate_patch_regions, patch_grid, placement_margin, rank_form_polygon, region_holds, PatchOptions,

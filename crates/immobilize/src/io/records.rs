@@ -50,6 +50,16 @@ pub struct RecordShape {
 }
 
 impl RecordShape {
+    /// The records of `gs`, rendered on this thread.
+    pub fn render_all(&self, gs: &[FormGrasp]) -> Vec<u8> {
+        // Form records with witnesses run 120 to 300 bytes.
+        let mut buf = Vec::with_capacity(gs.len() * 320);
+        for g in gs {
+            self.render(g, &mut buf);
+        }
+        buf
+    }
+
     pub fn new(format: RecordFormat, kind: &RecordKind) -> RecordShape {
         let (head, tail) = match (format, kind) {
             (RecordFormat::Jsonl, RecordKind::Form | RecordKind::FormRanked) => {
@@ -547,22 +557,25 @@ impl<W: Write> RecordWriter<W> {
         self.out.write_all(&buf)
     }
 
+    /// The shape of this writer's records, to render them elsewhere (see
+    /// [`RecordWriter::rendered`]).
+    pub fn shape(&self) -> &RecordShape {
+        &self.shape
+    }
+
+    /// `count` records rendered elsewhere by [`RecordShape::render_all`], written in
+    /// order.
+    pub fn rendered(&mut self, bytes: &[u8], count: usize) -> io::Result<()> {
+        self.written += count as u64;
+        self.out.write_all(bytes)
+    }
+
     /// A batch of records, rendered in parallel and written in order.
     pub fn form_batch(&mut self, gs: &[FormGrasp]) -> io::Result<()> {
         use rayon::prelude::*;
         let shape = &self.shape;
-        let parts: Vec<Vec<u8>> = gs
-            // Chunks above the BufWriter's 64 KiB go to the sink without a copy into it.
-            .par_chunks(1024)
-            .map(|c| {
-                // Form records with witnesses run 120 to 300 bytes.
-                let mut buf = Vec::with_capacity(c.len() * 320);
-                for g in c {
-                    shape.render(g, &mut buf);
-                }
-                buf
-            })
-            .collect();
+        // Chunks above the BufWriter's 64 KiB go to the sink without a copy into it.
+        let parts: Vec<Vec<u8>> = gs.par_chunks(1024).map(|c| shape.render_all(c)).collect();
         self.written += gs.len() as u64;
         for p in parts {
             self.out.write_all(&p)?;
