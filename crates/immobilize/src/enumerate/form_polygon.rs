@@ -181,13 +181,17 @@ fn proper_subs(ms: &[Feature]) -> Vec<Vec<Feature>> {
 /// Runs the enumeration, calling `emit` for each reported combination in order, and
 /// `progress` with (done, total) work units between chunks (a unit is the candidates of
 /// one first feature at one size); `progress` returning false stops the run with an
-/// `Interrupted` error.
+/// `Interrupted` error. Witnesses are built on the worker threads, a batch at a time
+/// (see [`enumerate_form_polygon_pipelined`]).
 pub fn enumerate_form_polygon(
     part: &Polygon,
     opts: FormOptions,
-    emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
+    mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
     progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
+    if opts.witnesses {
+        return enumerate_form_polygon_pipelined(part, opts, |b| b, |b| b.into_iter().try_for_each(&mut emit), progress);
+    }
     run(part, opts, FourEdges::Emit, None, emit, progress)
 }
 
@@ -532,6 +536,9 @@ pub fn sample_form_polygon(
     Ok(out)
 }
 
+/// The enumeration behind every entry point: the combinations in order, without
+/// witnesses (`opts.witnesses` is for the entry points, which build them in the
+/// pipeline).
 fn run(
     part: &Polygon,
     opts: FormOptions,
@@ -578,8 +585,7 @@ fn run(
                     if redundant && !opts.include_redundant {
                         continue;
                     }
-                    let witness = if opts.witnesses { table.witness(&ms) } else { Vec::new() };
-                    emit(FormGrasp { features: ms, redundant, witness, meet: None, region: None })?;
+                    emit(FormGrasp { features: ms, redundant, witness: Vec::new(), meet: None, region: None })?;
                 }
             }
             if !progress(done, total) {
@@ -612,7 +618,7 @@ fn run_walks(
     opts: FormOptions,
     four_edges: FourEdges,
     mut tally: Option<&mut dyn FnMut(String, u64)>,
-    mut outer: impl FnMut(FormGrasp) -> std::io::Result<()>,
+    mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
     let table = &NormalTable::new(part);
@@ -627,9 +633,6 @@ fn run_walks(
     let triples = if four && rect.is_none() && !counting { EdgeTriples::new(table, part.len(), &allowed) } else { None };
     let four_edges_elsewhere =
         rect.is_some() || triples.is_some() || (counting && four && EdgeTriples::applicable(table, part.len()));
-    // Witnesses are built in parallel, a batch at a time, and emitted in order.
-    let mut batch = WitnessBatch::new(table, opts.witnesses);
-    let mut emit = |g: FormGrasp| batch.push(g, &mut outer);
     let rect_model = table.rect_model();
     let ties = rect_model.map(|m| m.ties());
     let idx = AngularIndex::new(part, table, ties.as_deref());
@@ -753,43 +756,7 @@ fn run_walks(
         }
         admitted.extend(new_keys);
     }
-    batch.flush(&mut outer)
-}
-
-/// Collects grasps and builds their witnesses in parallel, a batch at a time, passing
-/// them on in their original order.
-struct WitnessBatch<'t, 'p> {
-    table: &'t NormalTable<'p>,
-    witnesses: bool,
-    pending: Vec<FormGrasp>,
-}
-
-impl<'t, 'p> WitnessBatch<'t, 'p> {
-    const SIZE: usize = 4096;
-
-    fn new(table: &'t NormalTable<'p>, witnesses: bool) -> Self {
-        WitnessBatch { table, witnesses, pending: Vec::new() }
-    }
-
-    fn push(&mut self, g: FormGrasp, out: &mut dyn FnMut(FormGrasp) -> std::io::Result<()>) -> std::io::Result<()> {
-        if !self.witnesses {
-            return out(g);
-        }
-        self.pending.push(g);
-        if self.pending.len() >= Self::SIZE {
-            self.flush(out)?;
-        }
-        Ok(())
-    }
-
-    fn flush(&mut self, out: &mut dyn FnMut(FormGrasp) -> std::io::Result<()>) -> std::io::Result<()> {
-        let table = self.table;
-        self.pending.par_iter_mut().for_each(|g| g.witness = table.witness(&g.features));
-        for g in self.pending.drain(..) {
-            out(g)?;
-        }
-        Ok(())
-    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -945,15 +912,22 @@ mod tests {
         }
     }
 
-    /// The pipeline emits the records of the one-at-a-time enumeration, witnesses
-    /// included, in the same order, whether it waits on a worker thread of a pool of one
-    /// or two threads or outside the pool; an error of `emit` or an interruption ends it.
+    /// The pipeline emits the combinations of the enumeration without witnesses, in the
+    /// same order, each with the witness built for it alone, whether it waits on a worker
+    /// thread of a pool of one or two threads or outside the pool, and one at a time;
+    /// an error of `emit` or an interruption ends it.
     #[test]
     fn the_pipeline_keeps_the_order() {
         let p = random_part(7, 40, false);
         let opts = FormOptions::default();
+        // The combinations in order, and a witness for each, built here one by one.
         let mut want = Vec::new();
-        enumerate_form_polygon(&p, opts, |g| Ok(want.push(g)), |_, _| true).unwrap();
+        enumerate_form_polygon(&p, FormOptions { witnesses: false, ..opts }, |g| Ok(want.push(g)), |_, _| true)
+            .unwrap();
+        let table = NormalTable::new(&p);
+        for g in &mut want {
+            g.witness = table.witness(&g.features);
+        }
         assert!(want.len() > (IN_FLIGHT + 2) * BATCH, "{} records: too few to fill the pipeline", want.len());
         assert!(want.iter().all(|g| !g.witness.is_empty()));
         let piped = || {
@@ -975,6 +949,9 @@ mod tests {
             got
         };
         assert!(piped() == want, "outside the pool");
+        let mut one_by_one = Vec::new();
+        enumerate_form_polygon(&p, opts, |g| Ok(one_by_one.push(g)), |_, _| true).unwrap();
+        assert!(one_by_one == want, "one at a time");
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             assert!(pool.install(piped) == want, "on a worker of {threads}");
