@@ -192,7 +192,7 @@ pub fn enumerate_form_polygon(
     if opts.witnesses {
         return enumerate_form_polygon_pipelined(part, opts, |b| b, |b| b.into_iter().try_for_each(&mut emit), progress);
     }
-    run(part, opts, FourEdges::Emit, None, emit, progress)
+    run(part, &NormalTable::new(part), opts, FourEdges::Emit, None, emit, progress)
 }
 
 /// [`enumerate_form_polygon`] delivering the grasps in order, a batch at a time, so that
@@ -210,6 +210,7 @@ pub fn enumerate_form_polygon_batched(
     let mut pending: Vec<FormGrasp> = Vec::with_capacity(BATCH);
     run(
         part,
+        &NormalTable::new(part),
         opts,
         FourEdges::Emit,
         None,
@@ -270,6 +271,7 @@ pub fn enumerate_form_polygon_pipelined<T: Send>(
         let mut pending: Vec<FormGrasp> = Vec::with_capacity(BATCH);
         let r = run(
             part,
+            table,
             inner,
             FourEdges::Emit,
             None,
@@ -331,10 +333,12 @@ pub fn count_form_polygon_progress(
 ) -> std::io::Result<BTreeMap<String, u64>> {
     let opts = FormOptions { witnesses: false, ..opts };
     let max_fingers = opts.max_fingers;
+    let table = NormalTable::new(part);
     let counts = std::cell::RefCell::new(BTreeMap::<String, u64>::new());
     let mut tally = |name: String, c: u64| *counts.borrow_mut().entry(name).or_default() += c;
     run(
         part,
+        &table,
         opts,
         FourEdges::Apart,
         Some(&mut tally),
@@ -354,13 +358,10 @@ pub fn count_form_polygon_progress(
         let allowed = allowed_edges(part, opts.min_edge_length);
         if let Some(c) = RectClasses::new(part, &allowed) {
             put("4e", count_rectilinear_four_edges(&c));
-        } else {
-            let table = NormalTable::new(part);
-            if let Some(tri) = EdgeTriples::new(&table, part.len(), &allowed) {
-                let (distinct, doubled) = count_four_edges(&tri, &table);
-                put("4e", distinct);
-                put("4e(1x2)", doubled);
-            }
+        } else if let Some(tri) = EdgeTriples::new(&table, part.len(), &allowed) {
+            let (distinct, doubled) = count_four_edges(&tri, &table);
+            put("4e", distinct);
+            put("4e(1x2)", doubled);
         }
     }
     Ok(counts)
@@ -379,9 +380,11 @@ pub fn feature_counts_form_polygon(
 ) -> std::io::Result<BTreeMap<String, Vec<u64>>> {
     let opts = FormOptions { witnesses: false, ..opts };
     let n = part.len();
+    let table = NormalTable::new(part);
     let mut counts: BTreeMap<String, Vec<u64>> = BTreeMap::new();
     run(
         part,
+        &table,
         opts,
         FourEdges::Apart,
         None,
@@ -410,13 +413,10 @@ pub fn feature_counts_form_polygon(
         let allowed = allowed_edges(part, opts.min_edge_length);
         if let Some(c) = RectClasses::new(part, &allowed) {
             put("4e", per_edge_rectilinear_four_edges(&c, n));
-        } else {
-            let table = NormalTable::new(part);
-            if let Some(tri) = EdgeTriples::new(&table, n, &allowed) {
-                let (distinct, doubled) = per_edge_four_edges(&tri);
-                put("4e", distinct);
-                put("4e(1x2)", doubled);
-            }
+        } else if let Some(tri) = EdgeTriples::new(&table, n, &allowed) {
+            let (distinct, doubled) = per_edge_four_edges(&tri);
+            put("4e", distinct);
+            put("4e(1x2)", doubled);
         }
     }
     Ok(counts)
@@ -503,9 +503,11 @@ pub fn sample_form_polygon(
         }
         *pos += products;
     };
+    let table = NormalTable::new(part);
     if !ranks.is_empty() {
         run(
             part,
+            &table,
             FormOptions { witnesses: false, ..opts },
             FourEdges::RectApart,
             None,
@@ -530,7 +532,6 @@ pub fn sample_form_polygon(
     }
     debug_assert_eq!(out.len(), ranks.len());
     if witnesses {
-        let table = NormalTable::new(part);
         out.par_iter_mut().for_each(|g| g.witness = table.witness(&g.features));
     }
     Ok(out)
@@ -541,6 +542,7 @@ pub fn sample_form_polygon(
 /// pipeline).
 fn run(
     part: &Polygon,
+    table: &NormalTable,
     opts: FormOptions,
     four_edges: FourEdges,
     tally: Option<&mut dyn FnMut(String, u64)>,
@@ -548,10 +550,9 @@ fn run(
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
     if opts.fast_routines {
-        return run_walks(part, opts, four_edges, tally, emit, progress);
+        return run_walks(part, table, opts, four_edges, tally, emit, progress);
     }
     // The candidate loop: every multiset decided on its own.
-    let table = NormalTable::new(part);
     let pool = pool(part, &allowed_edges(part, opts.min_edge_length));
     let max = opts.max_fingers.min(4);
     // Admitted multisets of fewer than `max` fingers, to decide redundancy.
@@ -615,13 +616,13 @@ enum FourEdges {
 #[allow(clippy::too_many_arguments)]
 fn run_walks(
     part: &Polygon,
+    table: &NormalTable,
     opts: FormOptions,
     four_edges: FourEdges,
     mut tally: Option<&mut dyn FnMut(String, u64)>,
     mut emit: impl FnMut(FormGrasp) -> std::io::Result<()>,
     mut progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<()> {
-    let table = &NormalTable::new(part);
     let allowed = allowed_edges(part, opts.min_edge_length);
     // Rectilinear parts: four-edge grasps come from the sorted-list products.
     let four = opts.max_fingers >= 4;
