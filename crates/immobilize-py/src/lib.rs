@@ -17,8 +17,8 @@ use immobilize::closure::{check_batch, check_grasp, BatchOptions, BatchResult, C
 const BATCH_CHUNK: usize = 1 << 16;
 use immobilize::enumerate::{
     count_force_polygon_progress, count_form_polygon_progress, count_second_order_polygon_progress,
-    enumerate_force_polygon_batched, enumerate_form_polygon_batched, enumerate_form_polygon_pipelined,
-    enumerate_second_order_polygon_batched, ForceOptions, FormGrasp, FormOptions, RankOptions, SecondOrderOptions,
+    enumerate_force_polygon_batched, enumerate_form_polygon_batched, enumerate_second_order_polygon_batched,
+    ForceOptions, FormGrasp, FormOptions, RankOptions, SecondOrderOptions,
 };
 use immobilize::io::{BackgroundWriter, PatchShape, RecordFormat, RecordKind, RecordWriter};
 use immobilize::kernel::{Dyadic, ExactParam};
@@ -826,16 +826,7 @@ impl Job {
         progress: impl FnMut(u64, u64) -> bool,
     ) -> std::io::Result<()> {
         match self {
-            Job::Form(o) => {
-                let shape = w.shape().clone();
-                enumerate_form_polygon_pipelined(
-                    part,
-                    *o,
-                    |gs| (shape.render_all(&gs), gs.len()),
-                    |(bytes, k)| w.rendered(&bytes, k),
-                    progress,
-                )
-            }
+            Job::Form(o) => w.form_polygon(part, *o, progress),
             _ => self.run(part, |gs| w.form_batch(gs), progress),
         }
     }

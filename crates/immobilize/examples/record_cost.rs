@@ -8,7 +8,7 @@
 //! written to /dev/null), for profiling; `RUNS=k` for k runs instead
 //! (one under `valgrind --tool=cachegrind`, whose instruction counts are steadier than
 //! times on a shared machine).
-use immobilize::enumerate::{enumerate_form_polygon_batched, enumerate_form_polygon_pipelined, FormOptions};
+use immobilize::enumerate::{enumerate_form_polygon_batched, FormOptions};
 use immobilize::io::{BackgroundWriter, RecordFormat, RecordKind, RecordShape, RecordWriter};
 use immobilize::part::Polygon;
 use std::time::Instant;
@@ -67,11 +67,8 @@ fn main() {
             let opts = FormOptions { witnesses, ..FormOptions::default() };
             if sink == 4 {
                 // As `write_grasps`: rendered on the workers, written in order.
-                let shape = w.shape().clone();
-                enumerate_form_polygon_pipelined(&part, opts, |gs| (shape.render_all(&gs), gs.len()), |(b, k)| {
-                    count += k as u64;
-                    w.rendered(&b, k)
-                }, |_, _| true).unwrap();
+                w.form_polygon(&part, opts, |_, _| true).unwrap();
+                count = w.written();
             } else {
             enumerate_form_polygon_batched(&part, opts, |gs| {
                 count += gs.len() as u64;

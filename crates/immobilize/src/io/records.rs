@@ -1,8 +1,8 @@
 use std::io::{self, Write};
 
-use crate::enumerate::FormGrasp;
+use crate::enumerate::{enumerate_form_polygon_pipelined, FormGrasp, FormOptions};
 use crate::kernel::ExactParam;
-use crate::part::{Feature, Finger};
+use crate::part::{Feature, Finger, Polygon};
 
 /// Output format of grasp records.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -557,17 +557,21 @@ impl<W: Write> RecordWriter<W> {
         self.out.write_all(&buf)
     }
 
-    /// The shape of this writer's records, to render them elsewhere (see
-    /// [`RecordWriter::rendered`]).
-    pub fn shape(&self) -> &RecordShape {
-        &self.shape
-    }
-
-    /// `count` records rendered elsewhere by [`RecordShape::render_all`], written in
-    /// order.
-    pub fn rendered(&mut self, bytes: &[u8], count: usize) -> io::Result<()> {
-        self.written += count as u64;
-        self.out.write_all(bytes)
+    /// Every form-closure record of `part`, from the pipeline of
+    /// [`enumerate_form_polygon_pipelined`]: the worker threads build each batch's
+    /// witnesses and render its records while the calling thread enumerates, and the
+    /// batches are written in order. `progress` as there.
+    pub fn form_polygon(
+        &mut self,
+        part: &Polygon,
+        opts: FormOptions,
+        progress: impl FnMut(u64, u64) -> bool,
+    ) -> io::Result<()> {
+        let shape = self.shape.clone();
+        enumerate_form_polygon_pipelined(part, opts, |gs| (shape.render_all(&gs), gs.len()), |(bytes, k)| {
+            self.written += k as u64;
+            self.out.write_all(&bytes)
+        }, progress)
     }
 
     /// A batch of records, rendered in parallel and written in order.
