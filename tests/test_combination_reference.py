@@ -82,7 +82,7 @@ def test_combination_decision_matches_reference(name, P):
     part = _core.Polygon(np.array(P, dtype=float))
     got = set()
     for ms in _multisets(ref.features()):
-        admits, witness = part.form_closure_witness([_core_tuple(f) for f in ms])
+        admits, witness = part.witness([_core_tuple(f) for f in ms])
         if admits:
             got.add(ms)
             wit = []

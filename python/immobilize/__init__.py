@@ -22,6 +22,7 @@ from immobilize.errors import (
     InvalidPartError,
     PartFileError,
 )
+from immobilize.part import PART_KINDS, Part
 from immobilize.parts import Polygon
 
 try:
@@ -30,6 +31,8 @@ except _metadata.PackageNotFoundError:  # running from a source tree that was ne
     __version__ = "0.0.0+unknown"
 
 __all__ = [
+    "Part",
+    "PART_KINDS",
     "Polygon",
     "Finger",
     "CheckResult",

@@ -57,43 +57,22 @@ class Polygon:
     def finger_wrenches(
         self, fingers: Sequence[FingerTuple], mu: tuple[int, int] | None = None
     ) -> list[list[str]]: ...
-    def form_closure_witness(
-        self, features: Sequence[tuple[str, int]], mu: tuple[int, int] | None = None,
-        second_order: bool = False,
+    def witness(
+        self, features: Sequence[tuple[str, int]], kind: str = "form",
+        mu: tuple[int, int] | None = None,
     ) -> tuple[bool, list[FingerTuple] | None]: ...
-    # Every enumeration call is form closure, force closure when mu = (num, den) is
-    # given (then max_fingers is 2 or 3), or second-order immobility with
-    # second_order=True (no mu, max_fingers 2 or 3, no include_redundant).
-    # rank/top/min_margin (form closure only): most robust region per row, best first.
-    # sample/seed (form closure only): sample rows drawn uniformly, in output order.
-    def enumerate_form(
-        self, include_redundant: bool = False, max_fingers: int = 4, witnesses: bool = True,
-        fast_routines: bool = True, mu: tuple[int, int] | None = None,
-        second_order: bool = False, rank: bool = False, top: int | None = None,
-        min_margin: float | None = None, sample: int | None = None, seed: int = 0,
-    ) -> dict[str, npt.NDArray[Any]]: ...
-    def iter_form(
-        self, include_redundant: bool, max_fingers: int, batch_size: int,
-        mu: tuple[int, int] | None = None, second_order: bool = False, rank: bool = False,
-        top: int | None = None, min_margin: float | None = None,
-        sample: int | None = None, seed: int = 0,
-    ) -> FormBatches: ...
-    def count_form(
-        self, include_redundant: bool = False, max_fingers: int = 4, fast_routines: bool = True,
-        progress: Callable[[int, int], Any] | None = None, mu: tuple[int, int] | None = None,
-        second_order: bool = False, rank: bool = False, top: int | None = None,
-        min_margin: float | None = None, sample: int | None = None, seed: int = 0,
+    # One method per question; the options of an enumeration travel in one Query.
+    def count(
+        self, query: Query, progress: Callable[[int, int], Any] | None = None
     ) -> dict[str, int]: ...
-    def feature_counts_form(
-        self, include_redundant: bool = False, max_fingers: int = 4,
-        progress: Callable[[int, int], Any] | None = None,
+    def feature_counts(
+        self, query: Query, progress: Callable[[int, int], Any] | None = None
     ) -> dict[str, list[int]]: ...
-    def write_form(
-        self, path: str | None, format: str = "jsonl", include_redundant: bool = False,
-        max_fingers: int = 4, progress: Callable[[int, int], Any] | None = None,
-        mu: tuple[int, int] | None = None, append: bool = False, second_order: bool = False,
-        rank: bool = False, top: int | None = None, min_margin: float | None = None,
-        sample: int | None = None, seed: int = 0,
+    def enumerate(self, query: Query) -> dict[str, npt.NDArray[Any]]: ...
+    def iter(self, query: Query, batch_size: int) -> GraspBatches: ...
+    def write(
+        self, query: Query, path: str | None, format: str = "jsonl",
+        progress: Callable[[int, int], Any] | None = None, append: bool = False,
     ) -> int: ...
     def region(
         self, features: Sequence[tuple[str, int]]
@@ -102,16 +81,31 @@ class Polygon:
         self, features: Sequence[tuple[str, int]], intervals: Sequence[tuple[float, float] | None]
     ) -> bool: ...
     def patch_grid(self, edge: int, epsilon: float) -> npt.NDArray[np.float64]: ...
-    def patch_regions(self, epsilon: float, max_fingers: int = 4) -> dict[str, npt.NDArray[Any]]: ...
-    def count_patch_regions(
+    def patches(self, epsilon: float, max_fingers: int = 4) -> dict[str, npt.NDArray[Any]]: ...
+    def count_patches(
         self, epsilon: float, max_fingers: int = 4,
         progress: Callable[[int, int], Any] | None = None,
     ) -> dict[str, int]: ...
-    def write_patch_regions(
+    def write_patches(
         self, path: str | None, epsilon: float, format: str = "jsonl", max_fingers: int = 4,
         progress: Callable[[int, int], Any] | None = None,
     ) -> int: ...
 
-class FormBatches:
-    def __iter__(self) -> FormBatches: ...
+class Query:
+    """One question about a part's grasps, validated when made."""
+    def __init__(
+        self, kind: str = "form", mu: tuple[int, int] | None = None,
+        max_fingers: int | None = None, include_redundant: bool = False, rank: bool = False,
+        top: int | None = None, min_margin: float | None = None, sample: int | None = None,
+        seed: int = 0, algorithm: str = "auto", witnesses: bool = True,
+    ) -> None: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def max_fingers(self) -> int: ...
+    @property
+    def ranked(self) -> bool: ...
+
+class GraspBatches:
+    def __iter__(self) -> GraspBatches: ...
     def __next__(self) -> dict[str, npt.NDArray[Any]]: ...

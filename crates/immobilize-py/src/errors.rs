@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use immobilize::part::{FingerError, PolygonError};
+use immobilize::query::QueryError;
 
 create_exception!(_core, InvalidPartError, PyValueError, "The vertex list is not a valid simple polygon.");
 create_exception!(_core, InvalidGraspError, PyValueError, "A finger cannot be placed as asked.");
@@ -53,4 +54,13 @@ pub fn grasp_error(py: Python<'_>, e: &FingerError, grasp: Option<usize>) -> PyE
     let _ = value.setattr("grasp", grasp);
     let _ = value.setattr("kind", kind);
     err
+}
+
+/// A question the engine does not answer as asked: a bad finger, feature or `mu` as
+/// [`grasp_error`], options that do not go together as `ValueError`.
+pub fn query_error(py: Python<'_>, e: &QueryError) -> PyErr {
+    match e {
+        QueryError::Finger(f) => grasp_error(py, f, None),
+        QueryError::Invalid(m) => PyValueError::new_err(m.clone()),
+    }
 }

@@ -8,7 +8,9 @@
 //! written to /dev/null), for profiling; `RUNS=k` for k runs instead
 //! (one under `valgrind --tool=cachegrind`, whose instruction counts are steadier than
 //! times on a shared machine).
-use immobilize::enumerate::{enumerate_form_polygon_batched, FormOptions};
+use immobilize::enumerate::polygon::combination::NormalTable;
+use immobilize::enumerate::{Enumerate, Kind, Query};
+use immobilize::grasp::Grasp;
 use immobilize::io::{BackgroundWriter, RecordFormat, RecordKind, RecordShape, RecordWriter};
 use immobilize::part::Polygon;
 use std::time::Instant;
@@ -64,13 +66,13 @@ fn main() {
         let mut bg = BackgroundWriter::new(std::fs::File::create("/dev/null").unwrap());
         {
             let mut w = RecordWriter::of_kind(&mut bg, RecordFormat::Jsonl, &RecordKind::Form).unwrap();
-            let opts = FormOptions { witnesses, ..FormOptions::default() };
+            let q = Query::new(Kind::Form).witnesses(witnesses);
             if sink == 4 {
                 // As `write_grasps`: rendered on the workers, written in order.
-                w.form_polygon(&part, opts, |_, _| true).unwrap();
+                w.write(&part, &q, &mut |_, _| true).unwrap();
                 count = w.written();
             } else {
-            enumerate_form_polygon_batched(&part, opts, |gs| {
+            part.grasps(&q, &mut |gs| {
                 count += gs.len() as u64;
                 match sink {
                     1 => {
@@ -80,10 +82,10 @@ fn main() {
                         }
                         Ok(())
                     }
-                    2 => w.form_batch(gs),
+                    2 => w.write_batch(gs),
                     _ => Ok(()),
                 }
-            }, |_, _| true).unwrap();
+            }, &mut |_, _| true).unwrap();
             }
             w.finish().unwrap();
         }
@@ -105,11 +107,11 @@ fn main() {
     time("pipelined, write /dev/null", true, 4);
     // One thread: the witness alone, per combination.
     let mut sample = Vec::new();
-    enumerate_form_polygon_batched(&part, FormOptions { witnesses: false, ..FormOptions::default() }, |gs| {
+    part.grasps(&Query::new(Kind::Form).witnesses(false), &mut |gs| {
         sample.extend(gs.iter().step_by(10).map(|g| g.features.clone()));
         Ok(())
-    }, |_, _| true).unwrap();
-    let table = immobilize::enumerate::NormalTable::new(&part);
+    }, &mut |_, _| true).unwrap();
+    let table = NormalTable::new(&part);
     let t0 = Instant::now();
     let mut k = 0;
     for f in &sample {
@@ -130,7 +132,7 @@ fn main() {
         let label = if four { "four distinct edges" } else { "other combinations" };
         println!("  {label}: {} of them, {:.3} us ({k})", sub.len(), 1e6 * t0.elapsed().as_secs_f64() / sub.len().max(1) as f64);
     }
-    let gs: Vec<immobilize::enumerate::FormGrasp> = sample.iter().map(|f| immobilize::enumerate::FormGrasp {
+    let gs: Vec<Grasp> = sample.iter().map(|f| Grasp {
         features: f.clone(), redundant: false, witness: table.witness(f), meet: None, region: None }).collect();
     let shape = RecordShape::new(RecordFormat::Jsonl, &RecordKind::Form);
     let mut buf = Vec::with_capacity(1 << 20);

@@ -21,7 +21,10 @@
 
 pub mod closure;
 pub mod enumerate;
+pub mod grasp;
 pub mod io;
 pub mod kernel;
 pub mod part;
+pub mod query;
+pub mod search;
 pub mod wrench;

@@ -2,13 +2,13 @@
 //! with the brute-force LP reference on every multiset of the test population).
 
 use immobilize::closure::{check_grasp, CheckOptions};
-use immobilize::enumerate::{admits_form_closure, form_closure_witness};
+use immobilize::enumerate::{Enumerate, Kind};
 use immobilize::part::{Feature, Polygon};
 use Feature::{Edge as E, Vertex as V};
 
 fn confirmed(p: &Polygon, f: &[Feature]) -> bool {
-    let admits = admits_form_closure(p, f);
-    let witness = form_closure_witness(p, f);
+    let admits = p.admits(&Kind::Form, f).unwrap();
+    let witness = p.witness(&Kind::Form, f).unwrap();
     assert_eq!(admits, witness.is_some(), "{f:?}");
     if let Some(w) = witness {
         assert!(check_grasp(p, &w, None, CheckOptions::default()).unwrap().form_closure, "{f:?}: {w:?}");

@@ -77,7 +77,9 @@ def read_part(path: str | os.PathLike, *, flatten: float | None = None,
 
     Returns
     -------
-    Polygon
+    Part
+        The part class the file names (JSON ``"type"``); a :class:`~immobilize.Polygon`
+        for every format of this version.
 
     Raises
     ------

@@ -28,7 +28,26 @@ from immobilize.errors import InvalidPartError, PartFileError
 
 __all__ = ["read_json_part", "vertices_from_json"]
 
-_KNOWN_TYPES = ("polygon",)
+
+
+def _known_types() -> tuple[str, ...]:
+    """The part file ``"type"`` names of the part kinds this version reads."""
+    import immobilize.parts  # noqa: F401  (defines Polygon, registering "polygon")
+    from immobilize.part import PART_KINDS
+
+    return tuple(PART_KINDS)
+
+
+def _part_class(data: Any):
+    """The part class the parsed JSON's ``"type"`` names (``"polygon"`` when absent)."""
+    from immobilize.part import PART_KINDS
+
+    kind = data.get("type", "polygon") if isinstance(data, dict) else "polygon"
+    if kind not in _known_types():
+        raise _Structure(
+            f"\"type\": unknown part type {_show(kind)} (this version reads "
+            + ", ".join(f'"{k}"' for k in _known_types()) + ")")
+    return PART_KINDS[kind]
 
 
 class _Structure(Exception):
@@ -36,7 +55,7 @@ class _Structure(Exception):
 
 
 def read_json_part(path: str | os.PathLike):
-    """Read a JSON polygon part file.
+    """Read a JSON part file: the part class its ``"type"`` names builds the part.
 
     Parameters
     ----------
@@ -44,7 +63,8 @@ def read_json_part(path: str | os.PathLike):
 
     Returns
     -------
-    Polygon
+    Part
+        A :class:`~immobilize.Polygon` for ``"type": "polygon"`` (or no type).
 
     Raises
     ------
@@ -59,8 +79,6 @@ def read_json_part(path: str | os.PathLike):
     >>> from immobilize.io import read_json_part
     >>> part = read_json_part("examples/bracket.json")  # doctest: +SKIP
     """
-    from immobilize.parts import Polygon
-
     name = os.fspath(path)
     try:
         with open(path, encoding="utf-8-sig") as stream:
@@ -79,11 +97,9 @@ def read_json_part(path: str | os.PathLike):
         # Plain ValueError: an integer longer than Python's digit limit (4300).
         raise PartFileError(name, "malformed JSON: a number has too many digits") from None
     try:
-        vertices, units = vertices_from_json(data)
+        return _part_class(data).from_json(data)
     except _Structure as exc:
         raise PartFileError(name, str(exc)) from None
-    try:
-        return Polygon(vertices, units=units)
     except InvalidPartError as exc:
         raise PartFileError(name, str(exc)) from exc
 
@@ -110,10 +126,10 @@ def vertices_from_json(data: Any) -> tuple[list[list[float]], str | None]:
     """
     if isinstance(data, dict):
         kind = data.get("type", "polygon")
-        if kind not in _KNOWN_TYPES:
+        if kind not in _known_types():
             raise _Structure(
                 f"\"type\": unknown part type {_show(kind)} (this version reads "
-                + ", ".join(f'"{k}"' for k in _KNOWN_TYPES) + ")")
+                + ", ".join(f'"{k}"' for k in _known_types()) + ")")
         if "vertices" not in data:
             raise _Structure('missing "vertices": expected a list of [x, y] pairs')
         units = data.get("units")

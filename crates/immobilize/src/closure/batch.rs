@@ -2,7 +2,8 @@
 
 use rayon::prelude::*;
 
-use super::check::{check_valid_grasp, validate_fingers, validate_mu, CheckOptions};
+use super::check::{check_valid_grasp, validate_mu, CheckOptions};
+use crate::part::validate_fingers;
 use crate::kernel::ExactParam;
 use crate::part::{Finger, FingerError, Polygon};
 

@@ -1,14 +1,11 @@
 //! The verdicts for one grasp: validation, form and force closure, second order, margin.
 
-use crate::enumerate::form_region::placement_margin;
+use super::region::placement_margin;
 use super::positive_span::{positive_span, spans, Separator};
-use super::second_order::{second_order_immobile, SecondOrderMethod};
+use super::second_order::{self, SecondOrderMethod};
 use crate::kernel::{Dyadic, ExactParam, Sign};
-use crate::part::{Finger, FingerError, Polygon};
+use crate::part::{validate_fingers, Finger, FingerError, Part, Polygon};
 use crate::wrench::WrenchSet;
-
-/// Grasps of more fingers than this are refused (the O(m^3) tests stay instant).
-pub const MAX_FINGERS: usize = 8;
 
 /// What to compute besides form closure.
 #[derive(Clone, Copy, Debug)]
@@ -38,45 +35,8 @@ pub struct GraspVerdict {
     pub second_order: Option<bool>,
     pub second_order_method: Option<SecondOrderMethod>,
     /// Only for form-closure grasps: the exact robustness radius of the placement (see
-    /// [`crate::enumerate::form_region::placement_margin`]).
+    /// [`super::region::placement_margin`]).
     pub margin: Option<f64>,
-}
-
-/// Checks that fingers can be placed on the part.
-pub fn validate_fingers(part: &Polygon, fingers: &[Finger]) -> Result<(), FingerError> {
-    if fingers.is_empty() {
-        return Err(FingerError::NoFingers);
-    }
-    if fingers.len() > MAX_FINGERS {
-        return Err(FingerError::TooMany { count: fingers.len(), max: MAX_FINGERS });
-    }
-    let n = part.len();
-    for (k, f) in fingers.iter().enumerate() {
-        match f {
-            Finger::Edge { edge, t } => {
-                if *edge >= n {
-                    return Err(FingerError::MissingEdge { finger: k, edge: *edge, n });
-                }
-                let inside = t.cmp_int(0) == std::cmp::Ordering::Greater && t.cmp_int(1) == std::cmp::Ordering::Less;
-                if !inside {
-                    return Err(FingerError::TOutOfRange { finger: k, edge: *edge, t: format!("{}", t.value()) });
-                }
-            }
-            Finger::Vertex { vertex } => {
-                if *vertex >= n {
-                    return Err(FingerError::MissingVertex { finger: k, vertex: *vertex, n });
-                }
-                if !part.is_concave(*vertex) {
-                    return Err(FingerError::ConvexVertex {
-                        finger: k,
-                        vertex: *vertex,
-                        straight: part.is_straight(*vertex),
-                    });
-                }
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Checks a friction coefficient: finite (guaranteed by construction) and `>= 0`.
@@ -135,7 +95,7 @@ pub fn check_valid_grasp(
     } else if form_closure {
         (Some(true), Some(SecondOrderMethod::FormClosure))
     } else {
-        let (ok, how) = second_order_immobile(&ws);
+        let (ok, how) = second_order::immobile(&ws);
         (Some(ok), Some(how))
     };
     let margin = if opts.margin && form_closure { Some(placement_margin(part, fingers)) } else { None };
@@ -147,5 +107,19 @@ pub fn check_valid_grasp(
         second_order,
         second_order_method,
         margin,
+    }
+}
+
+/// The verdicts a part kind gives on one grasp: form closure, force closure with `mu`,
+/// second-order immobility, the margin, with certificates.
+pub trait Check: Part {
+    /// All verdicts on one grasp; every boolean decided exactly. Bad fingers or a
+    /// negative `mu` give the error that names them.
+    fn check(&self, fingers: &[Self::Finger], mu: Option<&ExactParam>, opts: CheckOptions) -> Result<GraspVerdict, FingerError>;
+}
+
+impl Check for Polygon {
+    fn check(&self, fingers: &[Finger], mu: Option<&ExactParam>, opts: CheckOptions) -> Result<GraspVerdict, FingerError> {
+        check_grasp(self, fingers, mu, opts)
     }
 }

@@ -9,16 +9,17 @@
 //!   on three edges; see [`second_order`].
 //! - The margin: how far every edge finger may slide along its edge, in the part's length
 //!   unit, with the grasp staying in form closure
-//!   ([`crate::enumerate::form_region::placement_margin`]).
+//!   ([`region::placement_margin`]), and whether a whole box of placements holds
+//!   ([`region::region_holds`]), thesis chapter 7.
 
 mod batch;
 mod check;
 pub mod positive_span;
+pub mod region;
 pub mod second_order;
 
 pub use batch::{check_batch, BatchOptions, BatchResult};
-pub use check::{
-    check_grasp, check_valid_grasp, validate_fingers, validate_mu, CheckOptions, GraspVerdict, MAX_FINGERS,
-};
+pub use check::{check_grasp, check_valid_grasp, validate_mu, Check, CheckOptions, GraspVerdict};
+pub use crate::part::{validate_fingers, MAX_FINGERS};
 pub use positive_span::{positive_span, Separator};
-pub use second_order::{csu_condition, second_order_immobile, SecondOrderMethod};
+pub use second_order::{csu_condition, SecondOrderMethod};

@@ -138,7 +138,7 @@ fn circuits(ws: &WrenchSet) -> Vec<Circuit> {
 }
 
 /// Second-order immobility of a grasp that is *not* in form closure (`ws` frictionless).
-pub fn second_order_immobile(ws: &WrenchSet) -> (bool, SecondOrderMethod) {
+pub fn immobile(ws: &WrenchSet) -> (bool, SecondOrderMethod) {
     let circ = circuits(ws);
     if circ.is_empty() {
         return (false, SecondOrderMethod::FirstOrderEscape);

@@ -1,8 +1,10 @@
 use std::io::{self, Write};
 
-use crate::enumerate::{enumerate_form_polygon_pipelined, FormGrasp, FormOptions};
+use crate::enumerate::Enumerate;
+use crate::grasp::Grasp;
 use crate::kernel::ExactParam;
-use crate::part::{Feature, Finger, Polygon};
+use crate::part::{Feature, Finger};
+use crate::query::{Kind, Progress, Query};
 
 /// Output format of grasp records.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,6 +41,18 @@ pub enum RecordKind {
     FormRanked,
 }
 
+impl RecordKind {
+    /// The records a query writes: its kind of immobility, ranked or not.
+    pub fn of(q: &Query) -> RecordKind {
+        match &q.kind {
+            _ if q.rank.is_some() => RecordKind::FormRanked,
+            Kind::Form => RecordKind::Form,
+            Kind::Force(mu) => RecordKind::Force { mu: mu.clone() },
+            Kind::SecondOrder => RecordKind::SecondOrder,
+        }
+    }
+}
+
 /// The fixed bytes of every record of one kind and format: what comes before the
 /// features and what ends the line.
 #[derive(Clone, Debug)]
@@ -51,7 +65,7 @@ pub struct RecordShape {
 
 impl RecordShape {
     /// The records of `gs`, rendered on this thread.
-    pub fn render_all(&self, gs: &[FormGrasp]) -> Vec<u8> {
+    pub fn render_all(&self, gs: &[Grasp]) -> Vec<u8> {
         // Form records with witnesses run 120 to 300 bytes.
         let mut buf = Vec::with_capacity(gs.len() * 320);
         for g in gs {
@@ -110,7 +124,7 @@ impl RecordShape {
     }
 
     /// Appends one record (with its newline) to `out`.
-    pub fn render(&self, g: &FormGrasp, out: &mut Vec<u8>) {
+    pub fn render(&self, g: &Grasp, out: &mut Vec<u8>) {
         self.format.render_with(&self.head, &self.tail, g, out)
     }
 }
@@ -393,11 +407,11 @@ impl PatchShape {
 
 impl RecordFormat {
     /// Appends one form-closure record (with its newline) to `out`.
-    pub fn render(self, g: &FormGrasp, out: &mut Vec<u8>) {
+    pub fn render(self, g: &Grasp, out: &mut Vec<u8>) {
         RecordShape::new(self, &RecordKind::Form).render(g, out)
     }
 
-    fn render_with(self, head: &[u8], tail: &[u8], g: &FormGrasp, out: &mut Vec<u8>) {
+    fn render_with(self, head: &[u8], tail: &[u8], g: &Grasp, out: &mut Vec<u8>) {
         let boolean = |b: bool| if b { &b"true"[..] } else { &b"false"[..] };
         match self {
             RecordFormat::Jsonl => {
@@ -549,33 +563,26 @@ impl<W: Write> RecordWriter<W> {
         self.written
     }
 
-    /// One form-closure record.
-    pub fn form(&mut self, g: &FormGrasp) -> io::Result<()> {
-        self.written += 1;
-        let mut buf = Vec::with_capacity(256);
-        self.shape.render(g, &mut buf);
-        self.out.write_all(&buf)
-    }
-
-    /// Every form-closure record of `part`, from the pipeline of
-    /// [`enumerate_form_polygon_pipelined`]: the worker threads build each batch's
-    /// witnesses and render its records while the calling thread enumerates, and the
-    /// batches are written in order. `progress` as there.
-    pub fn form_polygon(
+    /// Every record `q` asks of `part`, rendered on the worker threads and written in
+    /// order ([`Enumerate::grasps_rendered`]: for a polygon's form closure, the pipeline
+    /// in which the calling thread enumerates while the workers build each batch's
+    /// witnesses and render its records). `progress` as there.
+    pub fn write<P: Enumerate<Grasp = Grasp> + ?Sized>(
         &mut self,
-        part: &Polygon,
-        opts: FormOptions,
-        progress: impl FnMut(u64, u64) -> bool,
+        part: &P,
+        q: &Query,
+        progress: Progress<'_>,
     ) -> io::Result<()> {
-        let shape = self.shape.clone();
-        enumerate_form_polygon_pipelined(part, opts, |gs| (shape.render_all(&gs), gs.len()), |(bytes, k)| {
-            self.written += k as u64;
-            self.out.write_all(&bytes)
+        let shape = &self.shape;
+        let (out, written) = (&mut self.out, &mut self.written);
+        part.grasps_rendered(q, &|gs: &[Grasp]| (shape.render_all(gs), gs.len()), &mut |(bytes, k)| {
+            *written += k as u64;
+            out.write_all(&bytes)
         }, progress)
     }
 
     /// A batch of records, rendered in parallel and written in order.
-    pub fn form_batch(&mut self, gs: &[FormGrasp]) -> io::Result<()> {
+    pub fn write_batch(&mut self, gs: &[Grasp]) -> io::Result<()> {
         use rayon::prelude::*;
         let shape = &self.shape;
         // Chunks above the BufWriter's 64 KiB go to the sink without a copy into it.
@@ -610,9 +617,9 @@ mod tests {
 
     #[test]
     fn repeated_parameters_are_written_like_the_others() {
-        use crate::enumerate::FormGrasp;
+        use crate::grasp::Grasp;
         use crate::part::{Feature, Finger};
-        let g = FormGrasp {
+        let g = Grasp {
             features: vec![Feature::Edge(0), Feature::Edge(2), Feature::Edge(5), Feature::Edge(7)],
             redundant: false,
             witness: vec![Finger::edge(0, 0.25), Finger::edge(2, 0.25), Finger::edge(5, 1.0 / 3.0), Finger::edge(7, 0.25)],

@@ -5,6 +5,7 @@
 //! the orientation is a sign that flips the inward normals, so every index a user sees
 //! is the one in their file.
 
+use super::{Feature, Finger, FingerError, Part};
 use crate::kernel::{dot_diff_sign, orient2d, Approx, Dyadic, Ring, Sign};
 
 /// Orientation of the vertex order.
@@ -164,6 +165,63 @@ impl Polygon {
     pub fn diameter_bound(&self) -> f64 {
         let b = self.bbox();
         (b[2] - b[0]).hypot(b[3] - b[1])
+    }
+}
+
+/// Grasps of more fingers than this are refused (the O(m^3) tests stay instant).
+pub const MAX_FINGERS: usize = 8;
+
+/// Checks that fingers can be placed on the part.
+pub fn validate_fingers(part: &Polygon, fingers: &[Finger]) -> Result<(), FingerError> {
+    if fingers.is_empty() {
+        return Err(FingerError::NoFingers);
+    }
+    if fingers.len() > MAX_FINGERS {
+        return Err(FingerError::TooMany { count: fingers.len(), max: MAX_FINGERS });
+    }
+    let n = part.len();
+    for (k, f) in fingers.iter().enumerate() {
+        match f {
+            Finger::Edge { edge, t } => {
+                if *edge >= n {
+                    return Err(FingerError::MissingEdge { finger: k, edge: *edge, n });
+                }
+                let inside = t.cmp_int(0) == std::cmp::Ordering::Greater && t.cmp_int(1) == std::cmp::Ordering::Less;
+                if !inside {
+                    return Err(FingerError::TOutOfRange { finger: k, edge: *edge, t: format!("{}", t.value()) });
+                }
+            }
+            Finger::Vertex { vertex } => {
+                if *vertex >= n {
+                    return Err(FingerError::MissingVertex { finger: k, vertex: *vertex, n });
+                }
+                if !part.is_concave(*vertex) {
+                    return Err(FingerError::ConvexVertex {
+                        finger: k,
+                        vertex: *vertex,
+                        straight: part.is_straight(*vertex),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Part for Polygon {
+    type Feature = Feature;
+    type Finger = Finger;
+    const KIND: &'static str = "polygon";
+
+    fn validate_features(&self, features: &[Feature]) -> Result<(), FingerError> {
+        let probe: Vec<Finger> = features
+            .iter()
+            .map(|f| match *f {
+                Feature::Edge(e) => Finger::edge(e, 0.5),
+                Feature::Vertex(v) => Finger::vertex(v),
+            })
+            .collect();
+        validate_fingers(self, &probe)
     }
 }
 

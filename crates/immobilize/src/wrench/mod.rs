@@ -16,7 +16,11 @@
 //! Every coordinate is a polynomial in the input doubles and the rational parameters, so
 //! the generators can be evaluated in any [`Ring`](crate::kernel::Ring): approximately
 //! for the filter, exactly on demand.
+//!
+//! [`normals`] holds the same wrenches over all placements of a combination at once: a
+//! normal and an interval of torques per force direction, and the circuits of the normals.
 
+pub mod normals;
 mod planar;
 
 pub use planar::{Generator, GeneratorSource, PointOfApplication, WrenchSet};

@@ -27,72 +27,22 @@
 //! admitted proper sub-multiset is redundant without any test, since form closure is
 //! monotone in the fingers. On rectilinear parts, prefixes of one or two features whose
 //! holding completions all contain a smaller holding combination are cut as well
-//! ([`RectCut`], from the classes the prefix misses and their providers), and the last
+//! ([`super::rectilinear::cut::RectCut`], from the classes the prefix misses and their providers), and the last
 //! vertex (and, when counting, the last edge) comes from its slots. Only the remaining
 //! candidates go to the exact decision of
-//! [`super::combination`]. Every cut is a proof; the tests compare the result with the
+//! [`crate::enumerate::polygon::combination`]. Every cut is a proof; the tests compare the result with the
 //! plain candidate loop and with the brute-force reference on every run.
 //!
 //! Order of the vertex-first walks: vertices in index order, then edges in the angular
 //! order that starts at the gap. A type with a single edge and three vertices is walked
 //! edge first, so that the vertex cuts apply.
 
-use std::collections::{HashMap, HashSet};
-use std::hash::{BuildHasherDefault, Hasher};
-
-use super::combination::{Item, NormalTable, CIRCUIT, CROSS_POS, NEG, NONPARALLEL, POS};
-use super::form_rectilinear::RectCut;
-use crate::kernel::Sign;
+use crate::enumerate::polygon::combination::{NormalTable, CIRCUIT, NEG, NONPARALLEL, POS};
 use crate::part::{Feature, Polygon};
-
-/// A minimal fast hash for packed multiset keys (the keys are not adversarial).
-#[derive(Default)]
-pub struct KeyHasher(u64);
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-    fn write_u64(&mut self, w: u64) {
-        self.0 = (self.0.rotate_left(5) ^ w).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-    fn write_u128(&mut self, w: u128) {
-        self.write_u64(w as u64);
-        self.write_u64((w >> 64) as u64);
-    }
-}
-
-/// Minimal admitted multisets of the sizes done so far, as packed keys.
-pub type KeySet = HashSet<u128, BuildHasherDefault<KeyHasher>>;
-
-/// For each minimal admitted multiset `M` and edge `z` in it: `key(M - z) -> z`. The
-/// edges that turn a prefix's sub-multiset into an admitted combination.
-pub type ExtMap = HashMap<u128, Vec<u32>, BuildHasherDefault<KeyHasher>>;
-
-/// Adds a minimal admitted multiset (sorted) to the extension map.
-pub fn add_extensions(ext: &mut ExtMap, ms: &[Feature]) {
-    for (i, &f) in ms.iter().enumerate() {
-        if let Feature::Edge(z) = f {
-            if i > 0 && ms[i - 1] == f {
-                continue;
-            }
-            let mut sub = [Feature::Edge(0); 4];
-            let mut l = 0;
-            for (j, &g) in ms.iter().enumerate() {
-                if j != i {
-                    sub[l] = g;
-                    l += 1;
-                }
-            }
-            ext.entry(key(&sub[..l])).or_default().push(z as u32);
-        }
-    }
-}
+use crate::search::angular::{AngularIndex, Frame, Gap};
+use super::admitted::{contains_admitted, key, ExtMap, KeySet};
+use super::item_table::ItemTable;
+use super::rectilinear::cut::RectCut;
 
 /// What is known about a completed candidate when it reaches the leaf.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -119,7 +69,7 @@ struct Redundancy {
 }
 
 impl Redundancy {
-    fn new(w: &Walker<'_>, prefix: &[Feature], fr: &Frame, lo: usize, len: usize) -> Redundancy {
+    pub(crate) fn new(w: &Walker<'_>, prefix: &[Feature], fr: &Frame, lo: usize, len: usize) -> Redundancy {
         let mut r = Redundancy { all: false, marks: Vec::new() };
         if w.admitted.is_empty() {
             return r;
@@ -164,318 +114,6 @@ impl Redundancy {
     }
 }
 
-fn code(f: Feature) -> u128 {
-    match f {
-        Feature::Edge(i) => 2 * i as u128 + 1,
-        Feature::Vertex(v) => 2 * v as u128 + 2,
-    }
-}
-
-/// The key of a sorted multiset (at most four features).
-pub fn key(sorted: &[Feature]) -> u128 {
-    sorted.iter().fold(0u128, |acc, &f| acc << 32 | code(f))
-}
-
-fn wrenches(f: Feature) -> usize {
-    match f {
-        Feature::Edge(_) => 1,
-        Feature::Vertex(_) => 2,
-    }
-}
-
-/// Does the sorted multiset contain one of `set` (itself included when `include_self`)?
-/// Only sub-multisets of at least two features and four wrenches can be admitted.
-pub fn contains_admitted(sorted: &[Feature], set: &KeySet, include_self: bool) -> bool {
-    if set.is_empty() {
-        return false;
-    }
-    let k = sorted.len();
-    let full = (1u32 << k) - 1;
-    let mut sub = [Feature::Edge(0); 4];
-    for mask in 1..=full {
-        if (mask == full && !include_self) || mask.count_ones() < 2 {
-            continue;
-        }
-        let mut len = 0;
-        let mut w = 0;
-        for (i, &f) in sorted.iter().enumerate() {
-            if mask >> i & 1 == 1 {
-                sub[len] = f;
-                len += 1;
-                w += wrenches(f);
-            }
-        }
-        if w >= 4 && set.contains(&key(&sub[..len])) {
-            return true;
-        }
-    }
-    false
-}
-
-/// Range maximum over a circular array (sparse table).
-struct RangeMax {
-    t: Vec<Vec<u32>>,
-}
-
-impl RangeMax {
-    fn new(a: Vec<u32>) -> RangeMax {
-        let n = a.len();
-        let mut t = vec![a];
-        let mut w = 1;
-        while 2 * w <= n {
-            let prev = t.last().unwrap();
-            let next: Vec<u32> = (0..=n - 2 * w).map(|i| prev[i].max(prev[i + w])).collect();
-            t.push(next);
-            w *= 2;
-        }
-        RangeMax { t }
-    }
-
-    fn linear(&self, lo: usize, hi: usize) -> u32 {
-        if lo >= hi {
-            return 0;
-        }
-        let k = (usize::BITS - 1 - (hi - lo).leading_zeros()) as usize;
-        self.t[k][lo].max(self.t[k][hi - (1 << k)])
-    }
-
-    fn circular(&self, start: usize, len: usize) -> u32 {
-        let n = self.t[0].len();
-        if len >= n {
-            return self.linear(0, n);
-        }
-        let s = start % n;
-        if s + len <= n {
-            self.linear(s, s + len)
-        } else {
-            self.linear(s, n).max(self.linear(0, s + len - n))
-        }
-    }
-}
-
-/// The fixed normals' largest gap.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Gap {
-    /// The normals positively span the plane.
-    Spans,
-    /// One gap of at least a half-turn, counter-clockwise from the normal of edge `s` to
-    /// that of edge `t` (`s == t`: a single direction, the whole turn).
-    One { s: usize, t: usize },
-    /// Two opposite directions only: two gaps of exactly a half-turn.
-    Two,
-}
-
-/// Edges sorted by the angle of their inward normals (exactly), ties by index.
-pub struct AngularIndex {
-    n: usize,
-    /// Sorted position -> edge, and edge -> sorted position.
-    pub order: Vec<usize>,
-    pub rank: Vec<usize>,
-    /// By sorted position: first position of its class of equal directions, and its size.
-    cstart: Vec<usize>,
-    clen: Vec<usize>,
-    /// By edge: how many positions after its class lie in the open half-turn after it.
-    half: Vec<usize>,
-    /// By edge: how many positions before its class lie in the open half-turn before it.
-    back: Vec<usize>,
-    /// By sorted position: 1 + the largest index (into `cv`) of a concave vertex having
-    /// that normal, 0 if none.
-    vmax: RangeMax,
-    /// The concave vertices, in index order.
-    pub cv: Vec<usize>,
-    /// By vertex: its index into `cv` (`u32::MAX` if not concave).
-    pub cv_index: Vec<u32>,
-}
-
-impl AngularIndex {
-    /// The index of `part`; edges of one direction are ordered by `ties` (lower end,
-    /// upper end) when given, then by index.
-    pub fn new(part: &Polygon, table: &NormalTable<'_>, ties: Option<&[(f64, f64)]>) -> AngularIndex {
-        use std::cmp::Ordering;
-        let n = part.len();
-        let upper: Vec<bool> = (0..n).map(|i| table.normal_upper(i)).collect();
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&i, &j| {
-            if upper[i] != upper[j] {
-                return if upper[i] { Ordering::Less } else { Ordering::Greater };
-            }
-            match table.normal_cross(i, j) {
-                Sign::Positive => Ordering::Less,
-                Sign::Negative => Ordering::Greater,
-                Sign::Zero => match ties {
-                    Some(t) => t[i].0.total_cmp(&t[j].0).then(t[i].1.total_cmp(&t[j].1)).then(i.cmp(&j)),
-                    None => i.cmp(&j),
-                },
-            }
-        });
-        let mut rank = vec![0; n];
-        for (p, &e) in order.iter().enumerate() {
-            rank[e] = p;
-        }
-        let mut cstart = vec![0; n];
-        for p in 1..n {
-            let (a, b) = (order[p - 1], order[p]);
-            let same = upper[a] == upper[b] && table.normal_cross(a, b) == Sign::Zero;
-            cstart[p] = if same { cstart[p - 1] } else { p };
-        }
-        let mut clen = vec![0; n];
-        for p in 0..n {
-            clen[cstart[p]] += 1;
-        }
-        for p in 0..n {
-            clen[p] = clen[cstart[p]];
-        }
-        let prefix = |m: usize, pred: &dyn Fn(usize) -> bool| -> usize {
-            let (mut lo, mut hi) = (0, m);
-            while lo < hi {
-                let mid = (lo + hi) / 2;
-                if pred(mid) {
-                    lo = mid + 1;
-                } else {
-                    hi = mid;
-                }
-            }
-            lo
-        };
-        let mut half = vec![0; n];
-        let mut back = vec![0; n];
-        for x in 0..n {
-            let p = rank[x];
-            let (cs, cl) = (cstart[p], clen[p]);
-            let m = n - cl;
-            half[x] = prefix(m, &|k| table.normal_cross(x, order[(cs + cl + k) % n]) == Sign::Positive);
-            back[x] = prefix(m, &|k| table.normal_cross(x, order[(cs + n - 1 - k) % n]) == Sign::Negative);
-        }
-        let cv = part.concave_vertices();
-        let mut cv_index = vec![u32::MAX; n];
-        for (i, &v) in cv.iter().enumerate() {
-            cv_index[v] = i as u32;
-        }
-        // Edge e is a side of vertices e and e + 1.
-        let vm: Vec<u32> = order
-            .iter()
-            .map(|&e| {
-                [e, (e + 1) % n]
-                    .iter()
-                    .filter(|&&v| cv_index[v] != u32::MAX)
-                    .map(|&v| cv_index[v] + 1)
-                    .max()
-                    .unwrap_or(0)
-            })
-            .collect();
-        AngularIndex { n, order, rank, cstart, clen, half, back, vmax: RangeMax::new(vm), cv, cv_index }
-    }
-
-    /// The largest gap of the normals of `dirs` (edge indices).
-    pub fn gap(&self, table: &NormalTable<'_>, dirs: &[usize]) -> Gap {
-        let mut cls = [0usize; 9];
-        let mut k = 0;
-        for &d in dirs {
-            let c = self.cstart[self.rank[d]];
-            if !cls[..k].contains(&c) {
-                cls[k] = c;
-                k += 1;
-            }
-        }
-        let cls = &mut cls[..k];
-        cls.sort_unstable();
-        if k == 1 {
-            let s = self.order[cls[0]];
-            return Gap::One { s, t: s };
-        }
-        let mut found = None;
-        let mut count = 0;
-        for i in 0..k {
-            let (u, w) = (self.order[cls[i]], self.order[cls[(i + 1) % k]]);
-            if table.normal_cross(u, w) != Sign::Positive {
-                count += 1;
-                found = Some((u, w));
-            }
-        }
-        match (count, found) {
-            (0, _) => Gap::Spans,
-            (1, Some((s, t))) => Gap::One { s, t },
-            _ => Gap::Two,
-        }
-    }
-
-    /// Can the concave vertices after `cv[last]` (all of them when `last` is `None`)
-    /// possibly close the gap? Some must have a normal in the open half-turn after `s`
-    /// and some in the open half-turn before `t`.
-    pub fn vertices_may_close(&self, gap: Gap, last: Option<usize>) -> bool {
-        let Gap::One { s, t } = gap else {
-            return true;
-        };
-        let need = last.map_or(1, |l| l as u32 + 2);
-        let ps = self.rank[s];
-        let after = self.vmax.circular(self.cstart[ps] + self.clen[ps], self.half[s]);
-        if after < need {
-            return false;
-        }
-        let pt = self.rank[t];
-        let before = self.vmax.circular(self.cstart[pt] + self.n - self.back[t], self.back[t]);
-        before >= need
-    }
-
-    /// The frame of an edge walk that must close `gap`.
-    pub fn frame(&self, gap: Gap) -> Frame {
-        match gap {
-            Gap::Spans | Gap::Two => Frame { start: 0, lower: 0, covered: true, end0: self.n, threshold: 0 },
-            Gap::One { s, t } => {
-                let ps = self.rank[s];
-                let start = (self.cstart[ps] + self.clen[ps]) % self.n;
-                let rot_t = (self.cstart[self.rank[t]] + self.n - start) % self.n;
-                let rot_t = if s == t { self.n - self.clen[ps] } else { rot_t };
-                Frame {
-                    start,
-                    lower: 0,
-                    covered: false,
-                    end0: self.half[s],
-                    threshold: rot_t.saturating_sub(self.back[t]),
-                }
-            }
-        }
-    }
-
-    /// The frame of a four-edge walk whose first (smallest-angle) edge is `e1`: the
-    /// other edges come at or after it in the sorted order, and the last one needed must
-    /// lie in the open half-turn before `e1`, which, after `e1`, exists only when `e1`
-    /// points into the upper half-turn.
-    pub fn frame_from_edge(&self, e1: usize) -> Frame {
-        let p = self.rank[e1];
-        let (cs, cl) = (self.cstart[p], self.clen[p]);
-        let end0 = (cs + cl + self.half[e1]).min(self.n);
-        let threshold = if cs < self.back[e1] { cs + self.n - self.back[e1] } else { self.n };
-        Frame { start: 0, lower: p, covered: false, end0, threshold }
-    }
-
-    /// Per sorted position: how many allowed edges of its direction come before it.
-    pub fn allowed_before(&self, allowed: &[bool]) -> Vec<usize> {
-        let mut out = vec![0; self.n];
-        for p in 0..self.n {
-            out[p] = if self.cstart[p] == p { 0 } else { out[p - 1] + allowed[self.order[p - 1]] as usize };
-        }
-        out
-    }
-
-    #[inline]
-    pub fn edge_at(&self, fr: &Frame, rot: usize) -> usize {
-        let p = rot + fr.start;
-        self.order[if p >= self.n { p - self.n } else { p }]
-    }
-
-    pub fn end_of(&self, fr: &Frame, x: usize) -> usize {
-        let p = self.rank[x];
-        let rot_c = (self.cstart[p] + self.n - fr.start) % self.n;
-        (rot_c + self.clen[p] + self.half[x]).min(self.n)
-    }
-
-    /// Rotated position of edge `e` in the frame.
-    pub fn rot(&self, fr: &Frame, e: usize) -> usize {
-        (self.rank[e] + self.n - fr.start) % self.n
-    }
-}
-
 /// The circuits inside a candidate's prefix, from the bit tables, and the table rows
 /// its last feature is read against.
 struct Prefix<'t> {
@@ -492,7 +130,7 @@ struct Prefix<'t> {
 }
 
 impl<'t> Prefix<'t> {
-    fn new(w: &Walker<'_>, tab: &'t ItemTable, cur: &[Feature]) -> Prefix<'t> {
+    pub(crate) fn new(w: &Walker<'_>, tab: &'t ItemTable, cur: &[Feature]) -> Prefix<'t> {
         let n = w.part.len();
         let mut it = [0usize; 8];
         let mut k = 0;
@@ -575,20 +213,6 @@ impl<'t> Prefix<'t> {
     }
 }
 
-/// Where an edge walk starts and what closes its gap.
-#[derive(Clone, Copy, Debug)]
-pub struct Frame {
-    /// Sorted position of rotated position 0.
-    start: usize,
-    /// First rotated position allowed.
-    pub lower: usize,
-    pub covered: bool,
-    /// Rotated positions before this bound are within a half-turn of the gap's start.
-    pub end0: usize,
-    /// A rotated position at or after this closes the gap.
-    pub threshold: usize,
-}
-
 /// The normals (edge indices) a feature contributes.
 pub fn directions(part: &Polygon, f: Feature, out: &mut Vec<usize>) {
     match f {
@@ -597,111 +221,6 @@ pub fn directions(part: &Polygon, f: Feature, out: &mut Vec<usize>) {
             out.push((v + part.len() - 1) % part.len());
             out.push(v);
         }
-    }
-}
-
-/// Every pair and triple of force directions of a part, decided once: the circuit bits
-/// of [`super::combination`] in rows, so that the last edge of a candidate is decided
-/// by a few table reads against its prefix. Item ids: the edge at angular position `p`
-/// is `p` (so a range of the angular order is a contiguous slice of every row); the two
-/// normals of concave vertex `cv[c]` are `n + 2c` and `n + 2c + 1`.
-pub struct ItemTable {
-    size: usize,
-    /// By unordered pair `x < y` (triangular index) and then by `z`.
-    rows: Vec<u8>,
-    /// By `x * size + y`.
-    pairs: Vec<u8>,
-}
-
-impl ItemTable {
-    /// Largest item count the table is built for (its rows take `size^3 / 2` bytes:
-    /// 255 MB at 800).
-    pub const MAX_ITEMS: usize = 800;
-    /// Largest item count for rectilinear parts: their walks cut well without the tables
-    /// (four normal directions), so beyond this the cubic build costs more than it saves.
-    pub const MAX_ITEMS_RECTILINEAR: usize = 450;
-
-    /// Whether the table is built for a part with `size` items.
-    pub fn worth_building(part: &Polygon, size: usize) -> bool {
-        size <= if part.is_rectilinear() { Self::MAX_ITEMS_RECTILINEAR } else { Self::MAX_ITEMS }
-    }
-
-    pub fn new(part: &Polygon, table: &NormalTable<'_>, idx: &AngularIndex) -> Option<ItemTable> {
-        use rayon::prelude::*;
-        let n = part.len();
-        let cv = &idx.cv;
-        let size = n + 2 * cv.len();
-        if !Self::worth_building(part, size) {
-            return None;
-        }
-        let item = |x: usize| {
-            if x < n {
-                Item::Edge(idx.order[x])
-            } else {
-                Item::Vertex(cv[(x - n) / 2], ((x - n) % 2) as u8)
-            }
-        };
-        let pairs: Vec<u8> = (0..size * size)
-            .into_par_iter()
-            .map(|p| {
-                let (x, y) = (p / size, p % size);
-                if x == y {
-                    0
-                } else {
-                    table.item_pair(item(x), item(y))
-                }
-            })
-            .collect();
-        // The sign of n_x x n_y from the pair bits: a triple is a circuit when its three
-        // cyclic cross products have one nonzero sign; only circuits need determinants.
-        let cross = |x: usize, y: usize| -> Sign {
-            let p = pairs[x * size + y];
-            if p & NONPARALLEL == 0 {
-                Sign::Zero
-            } else if p & CROSS_POS != 0 {
-                Sign::Positive
-            } else {
-                Sign::Negative
-            }
-        };
-        let mut rows = vec![0u8; size * (size - 1) / 2 * size];
-        rows.par_chunks_mut(size).enumerate().for_each(|(r, row)| {
-            let (x, y) = Self::unpair(size, r);
-            let sxy = cross(x, y);
-            if sxy == Sign::Zero {
-                return;
-            }
-            for (z, b) in row.iter_mut().enumerate() {
-                if z != x && z != y && cross(y, z) == sxy && cross(z, x) == sxy {
-                    *b = table.item_circuit(item(x), item(y), item(z), sxy);
-                }
-            }
-        });
-        Some(ItemTable { size, rows, pairs })
-    }
-
-    fn pair_index(size: usize, x: usize, y: usize) -> usize {
-        let (x, y) = if x < y { (x, y) } else { (y, x) };
-        x * (2 * size - x - 1) / 2 + (y - x - 1)
-    }
-
-    fn unpair(size: usize, r: usize) -> (usize, usize) {
-        let mut x = 0;
-        let mut start = 0;
-        while start + (size - x - 1) <= r {
-            start += size - x - 1;
-            x += 1;
-        }
-        (x, x + 1 + (r - start))
-    }
-
-    fn row(&self, x: usize, y: usize) -> &[u8] {
-        let r = Self::pair_index(self.size, x, y);
-        &self.rows[r * self.size..(r + 1) * self.size]
-    }
-
-    fn pair_row(&self, x: usize) -> &[u8] {
-        &self.pairs[x * self.size..(x + 1) * self.size]
     }
 }
 

@@ -2,7 +2,7 @@
 //! triples of edges: O(n^3) triple tests, then work proportional to the output.
 //!
 //! With no two edge normals antiparallel, the circuits among four edge normals are
-//! positively spanning triples, and by the criterion of [`super::combination`] four
+//! positively spanning triples, and by the criterion of [`crate::enumerate::polygon::combination`] four
 //! edges `Q` admit form closure iff some triple `T- of Q` has `L < 0` and some `T+ of Q`
 //! has `H > 0` (the fourth normal is then always covered: minus it lies in the closed cone
 //! of two normals of a spanning triple). So every grasp is either a *balanced* triple
@@ -13,8 +13,8 @@
 //! triple, else the smallest negative and smallest positive triples). Two fingers on one
 //! edge `{a, a, b, c}` admit form closure iff `{a, b, c}` is balanced.
 
-use super::combination::{NormalTable, TripleInfo};
-use super::form_polygon::FormGrasp;
+use crate::enumerate::polygon::combination::{NormalTable, TripleInfo};
+use crate::grasp::Grasp;
 use crate::part::Feature;
 
 /// The triple table; `None` when the part has antiparallel edges (the pair circuits
@@ -95,14 +95,14 @@ pub fn enumerate_four_edges(
     tri: &EdgeTriples,
     table: &NormalTable<'_>,
     witnesses: bool,
-    emit: &mut dyn FnMut(FormGrasp) -> std::io::Result<()>,
+    emit: &mut dyn FnMut(Grasp) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     let n = tri.n;
     let ok = &tri.allowed;
     let mut out = |f: [Feature; 4]| -> std::io::Result<()> {
         debug_assert!(table.admits(&f), "{f:?}");
         let witness = if witnesses { table.witness(&f) } else { Vec::new() };
-        emit(FormGrasp { features: f.to_vec(), redundant: false, witness, meet: None, region: None })
+        emit(Grasp { features: f.to_vec(), redundant: false, witness, meet: None, region: None })
     };
     // Per pair (a, b): third edges making a negative / positive triple.
     for a in (0..n).filter(|&a| ok[a]) {

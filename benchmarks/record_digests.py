@@ -1,0 +1,234 @@
+"""SHA-256 digests of every record the engine writes for the example and benchmark parts.
+
+A refactoring changes no behaviour when these digests are equal before and after it:
+
+    .venv/bin/python benchmarks/record_digests.py --out before.json     # on the old build
+    .venv/bin/python benchmarks/record_digests.py --out after.json      # on the new build
+    .venv/bin/python benchmarks/record_digests.py --compare before.json after.json
+
+Each entry streams one output (form, force, second-order, ranked, sampled and region
+records in JSONL and CSV; counts, per-feature counts, witnesses, regions and checks as
+canonical JSON) through a pipe into SHA-256, so no record file touches the disk. The
+parts: ``examples/``, the families of the benchmark scripts (combs, random stars, convex
+polygons, staircases, saws) at the sizes those scripts write records for, and the
+polygon archive in ``../shared/parts`` when it is there. ``--quick`` keeps the small
+parts only (about a minute).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from immobilize import Polygon
+from immobilize.io import read_part
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+from enumerate_second_order import saw  # noqa: E402
+from parts import comb, convex, staircase, star  # noqa: E402
+
+ARCHIVE = HERE.parent.parent / "shared" / "parts" / "interesting-polygon-archive"
+
+
+def piped(write) -> tuple[str, int]:
+    """`(sha256, bytes)` of what `write(path)` writes to `path` (a FIFO)."""
+    with tempfile.TemporaryDirectory() as d:
+        fifo = os.path.join(d, "records")
+        os.mkfifo(fifo)
+        h, size = hashlib.sha256(), [0]
+
+        def drain():
+            with open(fifo, "rb") as f:
+                while chunk := f.read(1 << 20):
+                    h.update(chunk)
+                    size[0] += len(chunk)
+
+        t = threading.Thread(target=drain)
+        t.start()
+        try:
+            write(fifo)
+        finally:
+            # A writer that failed before opening the FIFO leaves the reader waiting.
+            if t.is_alive():
+                try:
+                    with open(fifo, "wb", opener=lambda p, fl: os.open(p, fl | os.O_NONBLOCK)):
+                        pass
+                except OSError:
+                    pass
+            t.join()
+    return h.hexdigest(), size[0]
+
+
+def canonical(x) -> str:
+    def conv(o):
+        if isinstance(o, np.ndarray):
+            if o.dtype.names:
+                return {n: conv(o[n]) for n in o.dtype.names}
+            return o.tolist()
+        if isinstance(o, (np.integer,)):
+            return int(o)
+        if isinstance(o, (np.floating, float)):
+            return repr(float(o))
+        if isinstance(o, dict):
+            return {str(k): conv(v) for k, v in o.items()}
+        if isinstance(o, (list, tuple)):
+            return [conv(v) for v in o]
+        return str(o) if not isinstance(o, (int, bool, type(None), str)) else o
+    return json.dumps(conv(x), sort_keys=True)
+
+
+def safe(fn):
+    """`fn()`, or its error as a value: a panic or an error is behaviour to keep too."""
+    try:
+        return fn()
+    except (Exception, BaseException) as e:  # pyo3's PanicException is a BaseException
+        if isinstance(e, KeyboardInterrupt):
+            raise
+        return ["error", type(e).__name__, str(e)]
+
+
+def digest_value(x) -> tuple[str, int]:
+    b = canonical(x).encode()
+    return hashlib.sha256(b).hexdigest(), len(b)
+
+
+def plan(part: Polygon, size: str) -> list[tuple[str, object]]:
+    """(name, job) pairs for one part; a job is a callable writing to a path, or a value
+    callable (tagged "value")."""
+    jobs: list[tuple[str, object]] = []
+    w = part.write_grasps
+    small = size == "small"
+    jobs.append(("form.jsonl", lambda p: w(p, kind="form")))
+    jobs.append(("force-0.25.jsonl", lambda p: w(p, kind="force", mu=0.25)))
+    jobs.append(("force-1.jsonl", lambda p: w(p, kind="force", mu=1.0)))
+    jobs.append(("second-order.jsonl", lambda p: w(p, kind="second-order")))
+    jobs.append(("ranked-top100.jsonl", lambda p: w(p, top=100)))
+    jobs.append(("sample-500.jsonl", lambda p: w(p, sample=500, seed=3)))
+    jobs.append(("count", ("value", lambda: [part.count(k, mu=m) for k, m in
+                                             (("form", None), ("force", 0.25), ("force", 1.0),
+                                              ("force", 0), ("second-order", None))])))
+    jobs.append(("feature-counts", ("value", lambda: part.feature_counts())))
+    if small:
+        jobs.append(("form.csv", lambda p: w(p, kind="form", format="csv")))
+        jobs.append(("form-redundant.jsonl", lambda p: w(p, kind="form", include_redundant=True)))
+        jobs.append(("force-0.3-redundant.csv",
+                     lambda p: w(p, kind="force", mu=0.3, include_redundant=True, format="csv")))
+        jobs.append(("force-0.jsonl", lambda p: w(p, kind="force", mu=0)))
+        jobs.append(("second-order.csv", lambda p: w(p, kind="second-order", format="csv")))
+        jobs.append(("ranked.jsonl", lambda p: w(p, rank="margin")))
+        jobs.append(("ranked-min.csv", lambda p: w(p, min_margin=0.05, format="csv")))
+        jobs.append(("form-3.jsonl", lambda p: w(p, kind="form", max_fingers=3)))
+        jobs.append(("loop-counts", ("value", lambda: [
+            part.count("form", algorithm="loop"), part.count("force", mu=0.5, algorithm="loop"),
+            part.count("second-order", algorithm="loop")])))
+        jobs.append(("arrays", ("value", lambda: [
+            part.enumerate("form"), part.enumerate("force", mu=0.5), part.enumerate("second-order"),
+            part.enumerate(top=20), part.enumerate(sample=50, seed=1),
+            [b for b in part.iter_enumerate("form", batch_size=999)]])))
+        diag = float(np.hypot(part.bbox[2] - part.bbox[0], part.bbox[3] - part.bbox[1]))
+        eps = diag / 20
+        jobs.append(("regions.jsonl", lambda p: part.write_regions(p, epsilon=eps)))
+        jobs.append(("regions.csv", lambda p: part.write_regions(p, epsilon=eps, format="csv")))
+        jobs.append(("regions-values", ("value", lambda: [
+            part.count_regions(eps), part.regions(eps, max_fingers=3)])))
+
+        def per_combination():
+            rows = part.enumerate("form")[:60]
+            out = []
+            for r in rows:
+                f = Polygon.feature_names(r)
+                reg = safe(lambda: part.region(f))
+                out.append([f, safe(lambda: [str(x) for x in part.witness(f)]),
+                            safe(lambda: [str(x) for x in (part.witness(f, mu=0.2) or [])]),
+                            reg if not isinstance(reg, dict) else
+                            [reg["margin"], reg["region"], [str(x) for x in reg["witness"]]]])
+                fingers = [str(x) for x in part.witness(f)]
+                c = part.check(fingers, mu=0.3)
+                out.append([c.form_closure, c.force_closure, c.second_order, c.margin])
+            for r in part.enumerate("second-order")[:30]:
+                f = Polygon.feature_names(r)
+                out.append(safe(lambda: [str(x) for x in part.witness(f, kind="second-order")]))
+            return out
+        jobs.append(("per-combination", ("value", per_combination)))
+    return jobs
+
+
+def parts(quick: bool) -> list[tuple[str, Polygon, str]]:
+    out = []
+    for f in sorted((HERE.parent / "examples").glob("*.json")):
+        out.append((f"examples/{f.name}", read_part(f), "small"))
+    out += [(f"comb({t})", comb(t), "small") for t in (4, 10, 25)]
+    out += [(f"star({n})", star(n), "small") for n in (20, 40, 60)]
+    out += [("convex(100)", convex(100), "small"), ("staircase(20)", staircase(20), "small"),
+            ("saw(50)", saw(50), "small")]
+    if ARCHIVE.is_dir():
+        for f in sorted(ARCHIVE.glob("*.json")):
+            try:
+                p = read_part(f)
+            except Exception:  # archive files the readers refuse are not ours to digest
+                continue
+            out.append((f"archive/{f.name}", p, "small" if p.n <= 60 else "large"))
+    if not quick:
+        out += [(f"comb({t})", comb(t), "large") for t in (50, 100, 200)]
+        out += [(f"star({n})", star(n), "large") for n in (80, 120, 200)]
+        out += [("convex(200)", convex(200), "large"), ("convex(400)", convex(400), "large"),
+                ("staircase(50)", staircase(50), "large"), ("saw(400)", saw(400), "large")]
+    return out
+
+
+def run(quick: bool) -> dict:
+    out = {}
+    for name, part, size in parts(quick):
+        t0 = time.perf_counter()
+        for job_name, job in plan(part, size):
+            key = f"{name} {job_name}"
+            if isinstance(job, tuple):
+                try:
+                    out[key] = digest_value(job[1]())
+                except BaseException as e:  # the error is the behaviour to keep
+                    if isinstance(e, KeyboardInterrupt):
+                        raise
+                    out[key] = ["error", type(e).__name__, str(e)]
+            else:
+                try:
+                    out[key] = piped(job)
+                except BaseException as e:
+                    if isinstance(e, KeyboardInterrupt):
+                        raise
+                    out[key] = ["error", type(e).__name__, str(e)]
+        print(f"{name:40s} {time.perf_counter() - t0:7.1f} s", flush=True)
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out")
+    ap.add_argument("--compare", nargs=2, metavar=("BEFORE", "AFTER"))
+    args = ap.parse_args()
+    if args.compare:
+        a, b = (json.loads(Path(p).read_text()) for p in args.compare)
+        diff = sorted(k for k in a.keys() | b.keys() if a.get(k) != b.get(k))
+        for k in diff:
+            print(f"DIFFERS {k}: {a.get(k)} -> {b.get(k)}")
+        print(f"{len(a)} and {len(b)} digests, {len(diff)} differ")
+        sys.exit(1 if diff else 0)
+    d = run(args.quick)
+    total = sum(v[1] for v in d.values() if isinstance(v, (list, tuple)) and len(v) == 2 and isinstance(v[1], int))
+    print(f"{len(d)} digests of {total / 1e9:.2f} GB")
+    if args.out:
+        Path(args.out).write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,291 @@
+//! Independent regions of given fingers (thesis chapter 7): does a box of placements
+//! hold the part, and how far may the fingers of one placement slide?
+//!
+//! **Which boxes hold.** A *region* of a combination gives every edge finger a closed
+//! interval of its edge (vertex fingers stay at their vertex). It *holds* when every
+//! placement with each finger anywhere in its interval is in form closure. Write each
+//! edge finger's wrench as `(n_j, tau_j)`, the torque `tau_j` ranging over a closed
+//! interval `[lo_j, hi_j]` as the finger slides (vertex wrenches are fixed). A placement
+//! fails exactly when some `u != 0` has `w_j . u >= 0` for every wrench; for a fixed `u`
+//! each finger can choose its torque on its own, and the best choice is `hi_j` for every
+//! finger when `u_z >= 0` and `lo_j` for every finger when `u_z < 0`. So **a box holds iff
+//! its two extreme corners hold**: every finger at its largest torque, and every finger at
+//! its smallest. With the circuit criterion of the form-closure decision at a fixed
+//! placement (the circuits cover every normal, one circuit has a negative torque sum and
+//! one a positive one), that reads: the circuits cover every normal, **some circuit has
+//! `H < 0` and some circuit has `L > 0`**, where `H` sums each member's largest torque
+//! over the box and `L` its smallest. Rank 3 comes with it (a rank-2 placement has every
+//! circuit's torque sum zero). The corner test of the thesis (all `2^k` corners) follows.
+//!
+//! **The margin of one placement** ([`placement_margin`]): how far every edge finger may
+//! slide along its edge and keep form closure, from the same circuits in doubles (a
+//! construction). The most robust region of a combination, the ranked enumeration and
+//! the patch combinations build on these tests (`enumerate::polygon::regions`).
+
+use crate::grasp::Interval;
+use crate::kernel::{det2, Approx, Dyadic, Ring, Sign};
+use crate::part::{Feature, Finger, Polygon};
+use crate::wrench::normals::{circuits, normals, weighted, Circuit, Normal};
+
+/// The normals of a combination with each edge finger's torque range over its closed
+/// interval (`intervals` aligned with `features`).
+fn box_normals<R: Ring>(part: &Polygon, features: &[Feature], intervals: &[Option<Interval>]) -> Vec<Normal<R>> {
+    let mut ns = normals::<R>(part, features);
+    let up = part.sigma() > 0.0;
+    for x in ns.iter_mut() {
+        if !x.edge {
+            continue;
+        }
+        let (t0, t1) = intervals[x.owner].expect("an edge finger has an interval");
+        // Torque at t = 0 and t = 1 (it grows with t exactly when the part is ccw).
+        let (ta, tb) = if up { (x.lo.clone(), x.hi.clone()) } else { (x.hi.clone(), x.lo.clone()) };
+        let d = tb.sub(&ta);
+        let at = |t: f64| if t == 0.0 { ta.clone() } else if t == 1.0 { tb.clone() } else { ta.add(&d.mul(&R::from_f64(t))) };
+        let (p, q) = (at(t0), at(t1));
+        if up {
+            x.lo = p;
+            x.hi = q;
+        } else {
+            x.lo = q;
+            x.hi = p;
+        }
+    }
+    ns
+}
+
+/// `(some circuit has H < 0, some circuit has L > 0)`, or `None` when the filter cannot
+/// decide a sign.
+fn box_flags<R: Ring>(ns: &[Normal<R>], circ: &[Circuit<R>]) -> Option<(bool, bool)> {
+    let (mut neg, mut pos) = (false, false);
+    for c in circ {
+        if !neg && weighted(c, |j| ns[j].hi.clone()).certain_sign()? == Sign::Negative {
+            neg = true;
+        }
+        if !pos && weighted(c, |j| ns[j].lo.clone()).certain_sign()? == Sign::Positive {
+            pos = true;
+        }
+    }
+    Some((neg, pos))
+}
+
+/// Do the circuits of `ns` cover every normal (and do the normals span the plane)?
+fn covered<R: Ring>(ns: &[Normal<R>], circ: &[Circuit<R>]) -> Option<bool> {
+    if ns.len() < 4 {
+        return Some(false);
+    }
+    let mut spans = false;
+    'outer: for i in 0..ns.len() {
+        for j in i + 1..ns.len() {
+            if ns[i].line != ns[j].line && !det2(&ns[i].n[0], &ns[i].n[1], &ns[j].n[0], &ns[j].n[1]).certain_sign()?.is_zero() {
+                spans = true;
+                break 'outer;
+            }
+        }
+    }
+    if !spans {
+        return Some(false);
+    }
+    let mut cov = vec![false; ns.len()];
+    for c in circ {
+        for (j, _) in &c.members {
+            cov[*j] = true;
+        }
+    }
+    Some(cov.iter().all(|&c| c))
+}
+
+/// Exactly: does every placement with each edge finger in its closed interval (and the
+/// vertex fingers at their vertices) hold the part in form closure? `intervals` is
+/// aligned with `features`; an interval may be a single point and may reach the edge's
+/// ends (`0 <= t_min <= t_max <= 1`: a placement at an end is the finger pressing with
+/// that edge's normal there).
+pub fn region_holds(part: &Polygon, features: &[Feature], intervals: &[Option<Interval>]) -> bool {
+    assert_eq!(features.len(), intervals.len());
+    Flags::new(part, features).holds(intervals)
+}
+
+/// One force direction with its torques in doubles, about the part's centre.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ItemF {
+    pub(crate) owner: usize,
+    pub(crate) edge: bool,
+    /// Vertex: the fixed torque. Edge: the torque at the low-torque end.
+    pub(crate) tau: f64,
+}
+
+/// An edge finger in doubles.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct EdgeF {
+    /// Arc length of the edge.
+    pub(crate) len: f64,
+    /// Torque gained per unit of arc length from the low-torque end.
+    pub(crate) beta: f64,
+    pub(crate) tau_low: f64,
+    /// The low-torque end is the edge's start (`t = 0`).
+    pub(crate) low_at_start: bool,
+}
+
+pub(crate) struct Model {
+    pub(crate) items: Vec<ItemF>,
+    pub(crate) edges: Vec<Option<EdgeF>>,
+    /// Circuits as `(item, weight)` lists, in doubles.
+    pub(crate) circuits: Vec<Vec<(usize, f64)>>,
+}
+
+pub(crate) fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, f64)>>) -> Model {
+    let b = part.bbox();
+    let centre = [0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])];
+    let up = part.sigma() > 0.0;
+    let n = part.len();
+    let normal = |e: usize| {
+        let (a, b) = part.edge(e);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        if up {
+            [-dy, dx]
+        } else {
+            [dy, -dx]
+        }
+    };
+    let torque = |p: [f64; 2], nv: [f64; 2]| (p[0] - centre[0]) * nv[1] - (p[1] - centre[1]) * nv[0];
+    let mut items = Vec::new();
+    let mut edges = vec![None; features.len()];
+    for (k, f) in features.iter().enumerate() {
+        match *f {
+            Feature::Edge(e) => {
+                let (a, bb) = part.edge(e);
+                let nv = normal(e);
+                let (ta, tb) = (torque(a, nv), torque(bb, nv));
+                let len = patch_length(part, e);
+                let (lo, hi) = if up { (ta, tb) } else { (tb, ta) };
+                edges[k] = Some(EdgeF { len, beta: (hi - lo) / len, tau_low: lo, low_at_start: up });
+                items.push(ItemF { owner: k, edge: true, tau: lo });
+            }
+            Feature::Vertex(v) => {
+                let p = part.vertex(v);
+                for e in [(v + n - 1) % n, v] {
+                    items.push(ItemF { owner: k, edge: false, tau: torque(p, normal(e)) });
+                }
+            }
+        }
+    }
+    Model { items, edges, circuits: circ }
+}
+
+/// Arc length of edge `e` as the patch grid uses it: `sqrt(dx*dx + dy*dy)` in doubles.
+pub fn patch_length(part: &Polygon, e: usize) -> f64 {
+    let (a, b) = part.edge(e);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    (dx * dx + dy * dy).sqrt()
+}
+
+/// The exact robustness radius of one placement known to be in form closure: the largest
+/// `delta` (length units) such that sliding every edge finger by at most `delta` along
+/// its edge (staying inside it) keeps form closure, computed from the box criterion
+/// (a construction in doubles). Vertex fingers count as exactly placed; with vertex
+/// fingers only it is the part's bounding-box diagonal.
+pub fn placement_margin(part: &Polygon, fingers: &[Finger]) -> f64 {
+    let features: Vec<Feature> = fingers
+        .iter()
+        .map(|f| match f {
+            Finger::Edge { edge, .. } => Feature::Edge(*edge),
+            Finger::Vertex { vertex } => Feature::Vertex(*vertex),
+        })
+        .collect();
+    let m = model(part, &features, Flags::new(part, &features).weights());
+    let mut cap = part.diameter_bound();
+    // Arc position of each edge finger from its low-torque end.
+    let mut pos = vec![0.0; fingers.len()];
+    for (k, f) in fingers.iter().enumerate() {
+        if let (Finger::Edge { edge, t }, Some(e)) = (f, m.edges[k]) {
+            let tv = t.value();
+            let x = if e.low_at_start { tv } else { 1.0 - tv };
+            pos[k] = x * e.len;
+            cap = cap.min(tv.min(1.0 - tv) * part.edge_length(*edge));
+        }
+    }
+    let (mut rneg, mut rpos) = (0.0f64, 0.0f64);
+    for c in &m.circuits {
+        let (mut sum, mut rate) = (0.0, 0.0);
+        for &(j, w) in c {
+            let it = m.items[j];
+            if it.edge {
+                let e = m.edges[it.owner].unwrap();
+                sum += w * (e.tau_low + e.beta * pos[it.owner]);
+                rate += w * e.beta;
+            } else {
+                sum += w * it.tau;
+            }
+        }
+        let r = |s: f64| if rate > 0.0 { s / rate } else { f64::INFINITY };
+        if sum < 0.0 {
+            rneg = rneg.max(r(-sum));
+        } else if sum > 0.0 {
+            rpos = rpos.max(r(sum));
+        }
+    }
+    // A placement in form closure has a positive radius; only rounding could say 0.
+    rneg.min(rpos).min(cap).max(f64::from_bits(1))
+}
+
+/// Exact flags of a box with precomputed circuits (filter, then exact).
+pub(crate) struct Flags<'a> {
+    part: &'a Polygon,
+    features: &'a [Feature],
+    /// The filtered normals of the combination (torques over whole edges).
+    pub(crate) approx_ns: Vec<Normal<Approx>>,
+    pub(crate) approx: Option<Vec<Circuit<Approx>>>,
+    exact: std::cell::OnceCell<Vec<Circuit<Dyadic>>>,
+    covered: std::cell::OnceCell<bool>,
+}
+
+impl<'a> Flags<'a> {
+    /// The circuits of a combination's normals, computed once for all its boxes (they
+    /// depend on the normals only).
+    pub(crate) fn new(part: &'a Polygon, features: &'a [Feature]) -> Flags<'a> {
+        let approx_ns = normals::<Approx>(part, features);
+        let approx = circuits(&approx_ns);
+        Flags { part, features, approx_ns, approx, exact: std::cell::OnceCell::new(), covered: std::cell::OnceCell::new() }
+    }
+
+    fn exact_circuits(&self) -> &[Circuit<Dyadic>] {
+        self.exact.get_or_init(|| circuits(&normals::<Dyadic>(self.part, self.features)).expect("exact"))
+    }
+
+    /// Do the circuits cover every normal (and the normals span the plane)? Exactly,
+    /// once per combination.
+    pub(crate) fn covered(&self) -> bool {
+        *self.covered.get_or_init(|| {
+            if let Some(v) = self.approx.as_ref().and_then(|c| covered(&self.approx_ns, c)) {
+                return v;
+            }
+            covered(&normals::<Dyadic>(self.part, self.features), self.exact_circuits()).expect("exact")
+        })
+    }
+
+    /// The box test: the circuits cover every normal, some has `H < 0`, some `L > 0`.
+    pub(crate) fn holds(&self, iv: &[Option<Interval>]) -> bool {
+        self.covered() && {
+            let (neg, pos) = self.of(iv);
+            neg && pos
+        }
+    }
+
+    /// The circuits' weights in doubles (constructions).
+    pub(crate) fn weights(&self) -> Vec<Vec<(usize, f64)>> {
+        match &self.approx {
+            Some(c) => c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, w.v)).collect()).collect(),
+            None => self.exact_circuits().iter().map(|c| c.members.iter().map(|(j, w)| (*j, w.to_f64())).collect()).collect(),
+        }
+    }
+
+    /// `(some circuit has H < 0, some has L > 0)` over the box, exactly.
+    pub(crate) fn of(&self, iv: &[Option<Interval>]) -> (bool, bool) {
+        if let Some(c) = &self.approx {
+            if let Some(v) = box_flags(&box_normals::<Approx>(self.part, self.features, iv), c) {
+                return v;
+            }
+        }
+        let ns = box_normals::<Dyadic>(self.part, self.features, iv);
+        box_flags(&ns, self.exact_circuits()).expect("the exact kernel always decides")
+    }
+}

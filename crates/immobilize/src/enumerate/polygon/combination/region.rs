@@ -1,0 +1,342 @@
+//! The most robust region of one form-closure combination (thesis chapter 7, and
+//! beyond it for every combination type).
+//!
+//! **The most robust box** (the *margin*): maximise the smallest half-width `delta`
+//! (length units) of the intervals. For a pair of circuits `(C, C')` the conditions
+//! `H_C < 0` and `L_C' > 0` of the box test ([`crate::closure::region`]) are linear in
+//! the intervals' positions and in `delta`: fingers only in `C` sit at their edge's
+//! low-torque end, fingers only in `C'` at the high-torque end, fingers in neither
+//! anywhere, and fingers in both (at most two) trade one condition against the other, a
+//! fractional knapsack. Feasibility is monotone in `delta`, so bisection finds the best
+//! `delta` of each pair, and the best pair wins. The box found (in doubles) is shrunk
+//! about its centre by a relative `2^-20` and then confirmed by the exact box test;
+//! should that fail it is shrunk further. It is then made maximal (the interval ends
+//! neither condition reads move to the edges' ends) and confirmed again. The margin is the
+//! smallest half-width of the confirmed box (a construction); that the box holds is
+//! exact.
+
+use crate::closure::region::{model, region_holds, Flags, Model};
+use crate::grasp::{Interval, Region};
+use crate::part::{Feature, Finger, Polygon};
+use super::{admits_form_closure, NormalTable};
+
+fn vertex_sum(m: &Model, c: &[(usize, f64)]) -> f64 {
+    c.iter().filter(|(j, _)| !m.items[*j].edge).map(|&(j, x)| x * m.items[j].tau).sum()
+}
+
+/// A box in arc lengths from each edge's low-torque end: `(start, half-width)`.
+struct ArcBox {
+    start: Vec<f64>,
+    delta: f64,
+    /// The pair of circuits `(C, C')` (indices into the model's circuits).
+    pair: (usize, usize),
+}
+
+/// A pair of circuits `(C, C')` as the bisection sees it.
+struct Pair<'m> {
+    m: &'m Model,
+    /// Per finger: weight in `C`, in `C'` (0 when not a member; edge fingers only).
+    wc: [f64; 8],
+    wp: [f64; 8],
+    /// Torque sums of the vertex members.
+    vc: f64,
+    vp: f64,
+    /// Fingers in both circuits, best L per unit of H first.
+    shared: [usize; 8],
+    nshared: usize,
+}
+
+impl<'m> Pair<'m> {
+    pub(crate) fn new(m: &'m Model, c: &[(usize, f64)], cp: &[(usize, f64)]) -> Pair<'m> {
+        let (mut wc, mut wp) = ([0.0; 8], [0.0; 8]);
+        for (w, circ) in [(&mut wc, c), (&mut wp, cp)] {
+            for &(j, x) in circ {
+                if m.items[j].edge {
+                    w[m.items[j].owner] += x;
+                }
+            }
+        }
+        let mut shared = [0usize; 8];
+        let mut nshared = 0;
+        for f in 0..m.edges.len() {
+            if wc[f] > 0.0 && wp[f] > 0.0 {
+                shared[nshared] = f;
+                nshared += 1;
+            }
+        }
+        shared[..nshared].sort_by(|&x, &y| (wp[y] / wc[y]).total_cmp(&(wp[x] / wc[x])));
+        Pair { m, wc, wp, vc: vertex_sum(m, c), vp: vertex_sum(m, cp), shared, nshared }
+    }
+
+    /// Is a box of half-width `delta` feasible? Returns the positions of the intervals'
+    /// low-torque ends (arc length from the low-torque end of each edge).
+    fn feasible(&self, delta: f64) -> Option<[f64; 8]> {
+        let m = self.m;
+        let mut start = [0.0; 8];
+        let (mut hfix, mut lfix) = (self.vc, self.vp);
+        for (f, e) in m.edges.iter().enumerate() {
+            let Some(e) = e else { continue };
+            if e.len - 2.0 * delta < 0.0 {
+                return None;
+            }
+            let (a, b) = (self.wc[f], self.wp[f]);
+            if a > 0.0 {
+                hfix += a * (e.tau_low + 2.0 * e.beta * delta);
+            }
+            if a > 0.0 && b > 0.0 {
+                lfix += b * e.tau_low;
+            } else if b > 0.0 {
+                lfix += b * (e.tau_low + e.beta * (e.len - 2.0 * delta));
+                start[f] = e.len - 2.0 * delta;
+            } else if a > 0.0 {
+                start[f] = 0.0;
+            } else {
+                start[f] = 0.5 * e.len - delta;
+            }
+        }
+        let mut cap = -hfix;
+        if !(cap > 0.0) {
+            return None;
+        }
+        // Fractional knapsack: raise the shared fingers' torques (v = beta * start) where
+        // they buy the most L per unit of H.
+        let mut val = 0.0;
+        for &f in &self.shared[..self.nshared] {
+            let e = m.edges[f].unwrap();
+            let vmax = e.beta * (e.len - 2.0 * delta);
+            let v = vmax.min(cap / self.wc[f]).max(0.0);
+            start[f] = (v / e.beta).clamp(0.0, e.len - 2.0 * delta);
+            val += self.wp[f] * v;
+            cap -= self.wc[f] * v;
+        }
+        (val + lfix > 0.0).then_some(start)
+    }
+}
+
+/// The best box of a pair of circuits, by bisection on the half-width.
+fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat: f64) -> Option<ArcBox> {
+    let pair = Pair::new(m, c, cp);
+    // Upper bound: H_C < 0 with every member at its best end, likewise L_C'.
+    let mut ub = dmax;
+    let (mut hc, mut rc, mut lp, mut rp) = (pair.vc, 0.0, pair.vp, 0.0);
+    for (f, e) in m.edges.iter().enumerate() {
+        let Some(e) = e else { continue };
+        hc += pair.wc[f] * e.tau_low;
+        rc += pair.wc[f] * 2.0 * e.beta;
+        lp += pair.wp[f] * (e.tau_low + e.beta * e.len);
+        rp += pair.wp[f] * 2.0 * e.beta;
+    }
+    if rc > 0.0 {
+        ub = ub.min(-hc / rc);
+    } else if !(hc < 0.0) {
+        return None;
+    }
+    if rp > 0.0 {
+        ub = ub.min(lp / rp);
+    } else if !(lp > 0.0) {
+        return None;
+    }
+    if !(ub > 0.0) || ub <= beat {
+        return None;
+    }
+    let k = m.edges.len();
+    if let Some(s) = pair.feasible(ub) {
+        return Some(ArcBox { start: s[..k].to_vec(), delta: ub, pair: (0, 0) });
+    }
+    // A feasible lower end: thin parts (slots, slits) may need a delta far below ub.
+    let mut lo = ub * (1.0 / 1_073_741_824.0);
+    let mut best = loop {
+        if let Some(s) = pair.feasible(lo) {
+            break s;
+        }
+        lo *= 1.0 / 1_073_741_824.0;
+        if !(lo > f64::MIN_POSITIVE) {
+            return None;
+        }
+    };
+    let mut hi = ub;
+    // The box is shrunk by 2^-20 afterwards: a relative 2^-34 here is plenty.
+    while hi - lo > hi * (1.0 / 17_179_869_184.0) {
+        let d = 0.5 * (lo + hi);
+        if !(d > lo && d < hi) {
+            break;
+        }
+        match pair.feasible(d) {
+            Some(s) => {
+                lo = d;
+                best = s;
+            }
+            None => hi = d,
+        }
+    }
+    Some(ArcBox { start: best[..k].to_vec(), delta: lo, pair: (0, 0) })
+}
+
+/// Intervals (in `t`) of a box shrunk about its centre to half-width `delta`, or `None`
+/// when an interval would touch an end of its edge.
+fn intervals_of(m: &Model, bx: &ArcBox, delta: f64) -> Option<Vec<Option<Interval>>> {
+    let mut out = Vec::with_capacity(m.edges.len());
+    for (f, e) in m.edges.iter().enumerate() {
+        let Some(e) = e else {
+            out.push(None);
+            continue;
+        };
+        let c = bx.start[f] + bx.delta;
+        let (x0, x1) = (c - delta, c + delta);
+        let (mut a, mut b) = (x0 / e.len, x1 / e.len);
+        if !e.low_at_start {
+            (a, b) = (1.0 - b, 1.0 - a);
+        }
+        if !(a > 0.0 && b < 1.0 && a <= b) {
+            return None;
+        }
+        out.push(Some((a, b)));
+    }
+    Some(out)
+}
+
+/// The box `iv` with every *free* interval end moved to its edge's end (no closer to the
+/// vertex than `2^-20` of the interval's length): the high-torque end of a finger outside
+/// `C` and the low-torque end of a finger outside `C'`. `H_C` only reads the high ends
+/// of `C`'s members and `L_C'` the low ends of `C'`'s, so the box still holds; the other
+/// ends bind (the box was shrunk from the optimum by `2^-20` only), so the result is a
+/// maximal box for that certificate, and independent of the order of the fingers.
+/// `None` when no end is free.
+fn extend(m: &Model, pair: (usize, usize), iv: &[Option<Interval>]) -> Option<Vec<Option<Interval>>> {
+    let (c, cp) = (&m.circuits[pair.0], &m.circuits[pair.1]);
+    let member = |circ: &[(usize, f64)], f: usize| circ.iter().any(|(j, _)| m.items[*j].edge && m.items[*j].owner == f);
+    let mut grew = false;
+    let mut out = Vec::with_capacity(iv.len());
+    for (f, x) in iv.iter().enumerate() {
+        let (Some(e), Some((a0, b0))) = (m.edges[f], *x) else {
+            out.push(*x);
+            continue;
+        };
+        // In t: the low-torque end is t = 0 when `low_at_start`.
+        let keep = (b0 - a0) * (1.0 / 1_048_576.0);
+        let (free_high, free_low) = (!member(c, f), !member(cp, f));
+        let (free_b, free_a) = if e.low_at_start { (free_high, free_low) } else { (free_low, free_high) };
+        let a = if free_a { a0.min(keep.max(f64::MIN_POSITIVE)) } else { a0 };
+        let b = if free_b { b0.max(1.0 - keep.max(f64::EPSILON)) } else { b0 };
+        if !(a > 0.0 && b < 1.0 && a <= a0 && b >= b0) {
+            return None;
+        }
+        grew |= a < a0 || b > b0;
+        out.push(Some((a, b)));
+    }
+    grew.then_some(out)
+}
+
+/// Smallest half-width of the edge intervals, in length units.
+fn half_width(part: &Polygon, features: &[Feature], iv: &[Option<Interval>]) -> f64 {
+    let mut m = f64::INFINITY;
+    for (f, x) in features.iter().zip(iv) {
+        if let (Feature::Edge(e), Some((a, b))) = (*f, x) {
+            m = m.min(0.5 * (b - a) * part.edge_length(e));
+        }
+    }
+    m
+}
+
+/// A cheap upper bound on [`best_region`]'s margin: half the shortest edge carrying a
+/// finger (the part's diagonal when every finger is at a vertex).
+pub fn margin_upper_bound(part: &Polygon, features: &[Feature]) -> f64 {
+    let mut m = f64::INFINITY;
+    for f in features {
+        if let Feature::Edge(e) = *f {
+            m = m.min(0.5 * part.edge_length(e));
+        }
+    }
+    if m.is_finite() {
+        m
+    } else {
+        part.diameter_bound()
+    }
+}
+
+/// The most robust region of a combination that admits form closure (features sorted or
+/// not; the region is aligned with them), or `None` when the combination does not admit
+/// form closure. `beat`: skip pairs of circuits that cannot exceed this half-width (pass
+/// 0 for the full answer; with `beat > 0` a `None` may also mean "no better than beat").
+pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Region> {
+    assert!(features.len() <= 8, "at most 8 features");
+    if !features.iter().any(|f| matches!(f, Feature::Edge(_))) {
+        let iv = vec![None; features.len()];
+        return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.diameter_bound(), exact: None });
+    }
+    // The exact box tests below share the combination's circuits.
+    let flags = Flags::new(part, features);
+    let m = model(part, features, flags.weights());
+    let dmax = m.edges.iter().flatten().map(|e| 0.5 * e.len).fold(f64::INFINITY, f64::min);
+    let mut best: Option<ArcBox> = None;
+    for (i, c) in m.circuits.iter().enumerate() {
+        for (j, cp) in m.circuits.iter().enumerate() {
+            if i == j {
+                continue;
+            }
+            let floor = best.as_ref().map_or(0.0, |b| b.delta);
+            if let Some(b) = pair_best(&m, c, cp, dmax, floor.max(beat)) {
+                if best.as_ref().map_or(true, |x| b.delta > x.delta) {
+                    best = Some(ArcBox { pair: (i, j), ..b });
+                }
+            }
+        }
+    }
+    if let Some(bx) = best {
+        let holds = |s: f64| -> Option<Vec<Option<Interval>>> {
+            intervals_of(&m, &bx, bx.delta * s).filter(|iv| flags.holds(iv))
+        };
+        let mut failed = 1.0;
+        for shrink in [1.0 - 1.0 / 1_048_576.0, 1.0 - 1.0 / 4096.0, 1.0 - 1.0 / 64.0, 0.75, 0.5, 0.25, 0.0625, 1.0 / 1024.0] {
+            if let Some(mut iv) = holds(shrink) {
+                // Rounding in the doubles' box (thin parts): the largest shrink that the
+                // exact test accepts, by bisection (boxes about one centre are nested).
+                let mut ok = shrink;
+                if failed < 1.0 {
+                    for _ in 0..24 {
+                        let s = 0.5 * (ok + failed);
+                        match holds(s) {
+                            Some(v) => {
+                                ok = s;
+                                iv = v;
+                            }
+                            None => failed = s,
+                        }
+                    }
+                }
+                // Maximal: every interval extended until the pair's conditions bind.
+                if let Some(big) = extend(&m, bx.pair, &iv) {
+                    if flags.holds(&big) {
+                        iv = big;
+                    }
+                }
+                let margin = half_width(part, features, &iv);
+                return Some(Region { intervals: iv, margin, exact: None });
+            }
+            failed = shrink;
+        }
+    }
+    if beat > 0.0 {
+        return None;
+    }
+    // Degenerate parts the doubles cannot resolve: the witness placement as a point region.
+    if !admits_form_closure(part, features) {
+        return None;
+    }
+    let w = NormalTable::new(part).witness(features);
+    let iv: Vec<Option<Interval>> = w
+        .iter()
+        .map(|f| match f {
+            Finger::Edge { t, .. } => Some((t.value(), t.value())),
+            Finger::Vertex { .. } => None,
+        })
+        .collect();
+    let ok = w.iter().all(|f| match f {
+        Finger::Edge { t, .. } => t.is_double(),
+        Finger::Vertex { .. } => true,
+    }) && flags.holds(&iv);
+    if ok {
+        return Some(Region { intervals: iv, margin: 0.0, exact: None });
+    }
+    Some(Region { intervals: vec![None; features.len()], margin: 0.0, exact: Some(w) })
+}
