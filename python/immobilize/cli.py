@@ -27,6 +27,7 @@ import click
 from immobilize import __version__
 from immobilize.closure import as_mu, parse_finger
 from immobilize.errors import ImmobilizeError
+from immobilize.part import Part
 from immobilize.parts import Polygon
 
 __all__ = ["cli", "main"]
@@ -68,10 +69,11 @@ def _reader_options(command):
              "without it curves are an error.")(command)
 
 
-def _read_part(part: str) -> Polygon:
+def _read_part(part: str) -> Part:
+    """The part in the file, of the kind the file names."""
     meta = click.get_current_context().meta
-    return Polygon.from_file(part, flatten=meta.get("immobilize.read.flatten"),
-                             contour=meta.get("immobilize.read.contour"))
+    return Part.from_file(part, flatten=meta.get("immobilize.read.flatten"),
+                          contour=meta.get("immobilize.read.contour"))
 
 
 class _OutputError(ImmobilizeError):

@@ -344,15 +344,15 @@ class Part(abc.ABC):
         int
             Number of records written.
         """
-        k, mu_core, so = _job(kind, mu, max_fingers, include_redundant)
-        r = _rank(kind, rank, top, min_margin, include_redundant)
+        # The kind and the ranking are checked before the format, the sample after it.
+        _job(kind, mu, max_fingers, include_redundant)
+        _rank(kind, rank, top, min_margin, include_redundant)
         if format not in ("jsonl", "csv"):
             raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
         q = query(kind, mu=mu, include_redundant=include_redundant, max_fingers=max_fingers,
                   rank=rank, top=top, min_margin=min_margin, sample=sample, seed=seed)
         target = None if path is None else os.fspath(path)
         return self._core.write(q, target, format, progress, append)
-
 
     def feature_counts(self, kind: str = "form", *, include_redundant: bool = False,
                        max_fingers: int | None = None, progress=None) -> np.ndarray:

@@ -381,7 +381,7 @@ class Polygon(Part):
         listing them: ``{"region": {"4e": 120, "1v+2e": 8, ...}}``."""
         eps = _epsilon(epsilon)
         with core_errors():
-            return {"region": dict(self._core.count_patches(eps, _max_fingers(max_fingers),
+            return {"region": dict(self._core.patch_counts(eps, _max_fingers(max_fingers),
                                                                   progress))}
 
     def write_regions(self, path=None, *, epsilon: float, format: str = "jsonl",

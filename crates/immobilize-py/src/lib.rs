@@ -287,14 +287,14 @@ impl Polygon {
 
     /// Counts of holding patch combinations per combination type.
     #[pyo3(signature = (epsilon, max_fingers=4, progress=None))]
-    fn count_patches<'py>(
+    fn patch_counts<'py>(
         &self,
         py: Python<'py>,
         epsilon: f64,
         max_fingers: usize,
         progress: Option<Py<PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        questions::count_patches(py, &self.inner, PatchQuery { epsilon, max_fingers }, progress)
+        questions::patch_counts(py, &self.inner, PatchQuery { epsilon, max_fingers }, progress)
     }
 
     /// Streams holding patch combinations to `path` (standard output when None).

@@ -45,6 +45,19 @@ fn dict_of<'py, V: IntoPyObject<'py> + Clone>(
     Ok(d)
 }
 
+/// A count of the engine's, run without the GIL and with progress reports, as a dict; an
+/// error is an interruption (the query was validated when made).
+fn counted<'py, V, F>(py: Python<'py>, progress: Option<Py<PyAny>>, count: F) -> PyResult<Bound<'py, PyDict>>
+where
+    V: IntoPyObject<'py> + Clone + Send,
+    F: FnOnce(immobilize::query::Progress<'_>) -> std::io::Result<std::collections::BTreeMap<String, V>> + Send,
+{
+    let counts = py
+        .detach(|| in_fork_safe_pool(|| count(&mut |done, total| report(&progress, done, total))))
+        .map_err(interrupted)?;
+    dict_of(py, &counts)
+}
+
 /// Counts per combination type.
 pub fn count<'py, P: Enumerate>(
     py: Python<'py>,
@@ -52,10 +65,7 @@ pub fn count<'py, P: Enumerate>(
     q: &Query,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let counts = py
-        .detach(|| in_fork_safe_pool(|| part.count(q, &mut |done, total| report(&progress, done, total))))
-        .map_err(interrupted)?;
-    dict_of(py, &counts)
+    counted(py, progress, |p| part.count(q, p))
 }
 
 /// Per combination type, how many combinations use each feature.
@@ -65,10 +75,7 @@ pub fn feature_counts<'py, P: Enumerate>(
     q: &Query,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let counts = py
-        .detach(|| in_fork_safe_pool(|| part.feature_counts(q, &mut |done, total| report(&progress, done, total))))
-        .map_err(interrupted)?;
-    dict_of(py, &counts)
+    counted(py, progress, |p| part.feature_counts(q, p))
 }
 
 /// Every grasp of `q` as numpy columns.
@@ -259,17 +266,14 @@ pub fn patches<'py, P: Regions>(py: Python<'py>, part: &P, q: PatchQuery) -> PyR
 }
 
 /// Counts of the holding patch combinations per combination type.
-pub fn count_patches<'py, P: Regions>(
+pub fn patch_counts<'py, P: Regions>(
     py: Python<'py>,
     part: &P,
     q: PatchQuery,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     q.validate().map_err(|e| query_error(py, &e))?;
-    let counts = py
-        .detach(|| in_fork_safe_pool(|| part.count_patches(&q, &mut |done, total| report(&progress, done, total))))
-        .map_err(interrupted)?;
-    dict_of(py, &counts)
+    counted(py, progress, |p| part.patch_counts(&q, p))
 }
 
 /// Streams the holding patch combinations to `path` (standard output when None).

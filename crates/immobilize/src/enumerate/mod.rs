@@ -110,7 +110,7 @@ pub trait Regions: Part {
     ) -> io::Result<u64>;
 
     /// Counts of the holding patch combinations per combination type, without listing.
-    fn count_patches(&self, q: &PatchQuery, progress: Progress<'_>) -> io::Result<Counts>;
+    fn patch_counts(&self, q: &PatchQuery, progress: Progress<'_>) -> io::Result<Counts>;
 }
 
 /// What [`Enumerate::grasps_rendered`] does by default: each batch of

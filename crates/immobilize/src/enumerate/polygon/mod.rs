@@ -232,7 +232,7 @@ impl Regions for Polygon {
         regions::patches::patch_regions(self, *q, false, emit, |_, _| {}, progress)
     }
 
-    fn count_patches(&self, q: &PatchQuery, progress: Progress<'_>) -> io::Result<Counts> {
+    fn patch_counts(&self, q: &PatchQuery, progress: Progress<'_>) -> io::Result<Counts> {
         q.validate()?;
         let mut counts = Counts::new();
         regions::patches::patch_regions(

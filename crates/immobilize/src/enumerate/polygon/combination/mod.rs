@@ -232,7 +232,7 @@ impl NormalTable<'_> {
     }
 }
 
-/// One force direction of the part, as the bit tables of [`super::form_walk`] index it:
+/// One force direction of the part, as the bit tables of the form walks index it:
 /// the normal of an edge with its torque interval, or one of the two normals of a
 /// concave vertex with its fixed torque.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

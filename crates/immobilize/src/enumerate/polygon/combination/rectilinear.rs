@@ -123,7 +123,8 @@ impl RectModel {
     }
 
     /// Per edge: (lower end, upper end) of its interval, the order of the edges of one
-    /// class in the trees of [`RectCut`] (and so in the walks' angular order).
+    /// class in the trees of the rectilinear cut of the walks (and so in their angular
+    /// order).
     pub fn ties(&self) -> Vec<(f64, f64)> {
         self.edges.iter().map(|&(_, lo, hi)| (lo, hi)).collect()
     }

@@ -9,7 +9,7 @@ use crate::grasp::combination_type;
 use crate::part::{Feature, Polygon};
 use super::four_edges::{count_four_edges, per_edge_four_edges, EdgeTriples};
 use super::rectilinear::{count_rectilinear_four_edges, per_edge_rectilinear_four_edges, RectClasses};
-use super::{allowed_edges, run, FormOptions, FourEdges};
+use super::driver::{allowed_edges, run, FormOptions, FourEdges};
 
 /// [`count`] without progress reports (tests).
 #[cfg(test)]

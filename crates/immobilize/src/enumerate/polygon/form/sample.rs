@@ -7,7 +7,8 @@ use crate::enumerate::sample::sample_ranks;
 use crate::grasp::Grasp;
 use crate::part::Polygon;
 use super::rectilinear::{RectClasses, RectProducts};
-use super::{allowed_edges, count, run, FormOptions, FourEdges};
+use super::counts::count;
+use super::driver::{allowed_edges, run, FormOptions, FourEdges};
 
 /// `k` of the reported combinations (all of them when there are at most `k`), chosen
 /// uniformly at random among all sets of `k` (deterministic per `seed`), in output order

@@ -2,7 +2,9 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 
 use crate::enumerate::pipeline::{BATCH, IN_FLIGHT};
 use super::*;
-use super::counts::count_all;
+use crate::grasp::combination_type;
+use crate::part::Feature;
+use super::driver::*;
 use super::item_table::ItemTable;
 
 #[test]

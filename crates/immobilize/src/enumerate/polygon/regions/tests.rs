@@ -343,7 +343,7 @@ fn masked_enumeration_is_the_filtered_enumeration() {
                 got.sort();
                 want.sort();
                 assert_eq!(got, want, "min length {l} fast {fast}");
-                let c = form::counts::count_all(&part, opts);
+                let c = form::count_all(&part, opts);
                 assert_eq!(c.values().sum::<u64>() as usize, want.len());
                 if want.len() < all.len() {
                     cut += 1;

@@ -1,7 +1,7 @@
 use rand::{Rng, SeedableRng};
 
 use crate::enumerate::polygon::combination::rectilinear::decide;
-use crate::enumerate::polygon::form::{counts::count_all, FormOptions};
+use crate::enumerate::polygon::form::{count_all, FormOptions};
 use super::*;
 use super::cut::RectCut;
 use super::vertex_edges::{rectilinear_vertex_pairs, RectVertexEdges};
