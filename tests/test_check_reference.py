@@ -1,6 +1,8 @@
 """``_core.Polygon.check`` against the independent exact LP reference (tests/reference).
 
-Over the test population (seeded random, adversarial and archive polygons) and more than
+Over the test population (seeded random, adversarial and archive polygons, then the
+generated adversarial parts of ``adversarial_population``, which keep it large and varied
+in a bare clone, where the archive in ``../shared`` is absent) and more than
 10,000 finger sets, the engine's form-closure and force-closure verdicts (mu in 0.1, 0.25,
 0.5, 1) must equal the reference's, force closure at mu = 0 must equal form closure, and
 every negative verdict's exact certificate c must satisfy ``c . g >= 0`` for every
@@ -33,8 +35,14 @@ from reference.exact_lp import (  # noqa: E402
     separating_direction,
 )
 from reference.polygons import (  # noqa: E402
-    ARCHIVE_DIR,
+    ARCHIVE_MISSING,
+    ARCHIVE_PRESENT,
+    adversarial_population,
+    archive_outer,
+    archive_paths,
     concurrent_fingers,
+    from_archive,
+    is_simple,
     population,
     random_fingers,
 )
@@ -265,7 +273,7 @@ def _run_polygon(job):
                     problems.append((k, name, verts, sets[s], mu, "batch force_closure",
                                      expected[s][mu], bool(out["force_closure"][row])))
         batch_checked += len(idx)
-    return {"sets": len(sets), "counts": counts, "problems": problems,
+    return {"name": name, "sets": len(sets), "counts": counts, "problems": problems,
             "batch": batch_checked}
 
 
@@ -276,7 +284,8 @@ _SETS_PER_POLYGON = None
 def _results():
     global _RESULTS, _SETS_PER_POLYGON
     if _RESULTS is None:
-        pop = population()
+        # the generated parts last: the others keep their indices (and finger sets)
+        pop = population() + adversarial_population()
         _SETS_PER_POLYGON = max(SETS_PER_POLYGON, -(-MIN_SETS_TOTAL // len(pop)))
         jobs = [(i, name, P) for i, (name, P) in enumerate(pop)]
         # large polygons first so the two workers finish together
@@ -299,18 +308,28 @@ def _describe(p):
 
 
 def test_population_is_large_and_varied():
+    """Large and varied without the archive's parts (so in a bare clone too)."""
     pop, res, _ = _results()
-    assert len(pop) >= 50
-    assert sum(r["sets"] for r in res) >= 10_000
-    names = {name.split("-")[0] for name, _ in pop}
+    generated = [name for name, _ in pop if not from_archive(name)]
+    assert len(generated) >= 50
+    assert sum(r["sets"] for r in res if not from_archive(r["name"])) >= 10_000
+    assert max(len(P) for name, P in pop if not from_archive(name)) >= 100
+    names = {name.split("-")[0] for name in generated}
     families = ["star", "star_int", "polyomino", "polyomino_unit", "histogram", "comb",
                 "slit", "parallel", "collinear_run", "exact_symmetric", "triangle",
-                "regular", "offset", "scale"]
-    # The archive parts live in ../shared (always beside the clone in CI).
-    if ARCHIVE_DIR.is_dir():
-        families.append("archive")
+                "regular", "offset", "scale", "two_opt", "spiral", "rotated_rational",
+                "many_collinear", "near_degenerate"]
     for fam in families:
         assert fam in names, fam
+
+
+@pytest.mark.skipif(not ARCHIVE_PRESENT, reason=ARCHIVE_MISSING)
+def test_population_has_the_archive_parts():
+    """With the archive beside the clone (CI), every simple part of it is compared."""
+    pop, res, _ = _results()
+    want = {f"archive-{path.stem}" for path in archive_paths() if is_simple(archive_outer(path))}
+    assert want and {name for name, _ in pop if from_archive(name)} == want
+    assert all(r["sets"] >= SETS_PER_POLYGON for r in res if from_archive(r["name"]))
 
 
 def test_check_agrees_with_reference():

@@ -9,8 +9,9 @@
 * Monotonicity: force closure at mu implies force closure at every larger mu; form
   closure implies force closure for every mu and second-order immobility.
 
-Seeded random parts and finger sets from ``tests/reference``, plus a hypothesis test on
-random integer parts.
+Seeded random parts and finger sets from ``tests/reference`` (the shared population, with
+the archive's parts when ``../shared`` is beside the clone, and the generated adversarial
+parts), plus a hypothesis test on random integer parts.
 """
 
 from __future__ import annotations
@@ -28,6 +29,9 @@ from hypothesis import strategies as st
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from reference.polygons import (  # noqa: E402
+    ARCHIVE_MISSING,
+    ARCHIVE_PRESENT,
+    adversarial_population,
     archive_outer,
     archive_paths,
     is_simple,
@@ -164,6 +168,8 @@ def _cases(seed=77, per_polygon=12):
     pop = population()
     # every random/adversarial part, and the smaller archive parts
     pop = [(name, P) for name, P in pop if not name.startswith("archive") or len(P) <= 40]
+    # then the smaller generated adversarial parts (last: the cases above stay the same)
+    pop += [(name, P) for name, P in adversarial_population() if len(P) <= 40]
     out = []
     for name, P in pop:
         EP = ExactPolygon(P)
@@ -290,8 +296,10 @@ def test_random_integer_parts_under_random_exact_maps(seed, shift, flip, rot, k,
         assert verdicts(Q, fmap(fs, n)) == verdicts(P, fs)
 
 
+@pytest.mark.skipif(not ARCHIVE_PRESENT, reason=ARCHIVE_MISSING)
 def test_archive_parts_reversed_and_shifted():
     rng = random.Random(5)
+    tested = 0
     for path in archive_paths():
         P = archive_outer(path)
         if not is_simple(P):
@@ -302,3 +310,5 @@ def test_archive_parts_reversed_and_shifted():
         for _ in range(3):
             fs = random_fingers(rng, EP)
             assert verdicts(Q, fmap(fs, len(P))) == verdicts(P, fs), (path.name, fs)
+        tested += 1
+    assert tested >= 10, tested

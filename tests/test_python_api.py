@@ -398,7 +398,8 @@ def test_from_file_engine_error_has_file_name(tmp_path):
 ARCHIVE = Path(__file__).resolve().parents[2] / "shared" / "parts" / "interesting-polygon-archive"
 
 
-@pytest.mark.skipif(not ARCHIVE.is_dir(), reason="shared/ parts archive not beside the repo")
+@pytest.mark.skipif(not ARCHIVE.is_dir(),
+                    reason="../shared/parts/interesting-polygon-archive not beside the clone")
 def test_reads_interesting_polygon_archive():
     files = sorted(ARCHIVE.glob("*.json"))
     assert files
@@ -427,7 +428,7 @@ def test_error_kinds():
     assert err.value.kind == "bad-mu"
 
 
-@pytest.mark.parametrize("module", ["immobilize.closure", "immobilize.errors",
+@pytest.mark.parametrize("module", ["immobilize.closure", "immobilize.errors", "immobilize.part",
                                     "immobilize.parts", "immobilize.io.json_part",
                                     "immobilize.plot", "immobilize.records",
                                     "immobilize.report", "immobilize"])

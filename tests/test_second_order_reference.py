@@ -14,7 +14,12 @@ brute-force reference ``reference/enumerate_second_order.py``, and its propertie
   stars, saw combs, triangles, regular polygons, slits, parallel-edge families,
   collinear runs, rectilinear parts (polyominoes, histograms, square combs, L, T, U, H,
   E, plus and staircase shapes: pinches are common there), 1e9 offsets, 1e-9 scales and
-  clockwise copies, and the hand parts of the self-test.
+  clockwise copies, the hand parts of the self-test, and the generated adversarial parts
+  (``adversarial_population``: random non-star-shaped polygons, spirals, rotated
+  rational, many-collinear and near-degenerate parts). The archive is in ``../shared``
+  beside the clone (CI), not in a bare clone: the size and variety of the comparison are
+  asserted on the parts without it, and that the archive's parts are compared when it
+  is there, in a test of their own that skips without it.
 * Every row's own witness (the JSONL record's exact ``t_exact``) is second-order
   immobile by the exact check ``Polygon.check``, in form closure when ``via`` says so and
   not in form closure for "3e" and "1v+1e"; so is ``Polygon.witness(...,
@@ -72,8 +77,14 @@ from reference.enumerate_second_order import (  # noqa: E402
 )
 from test_second_order_reference_selftest import CROSS_NOTCHES, HAND_PARTS  # noqa: E402
 from reference.polygons import (  # noqa: E402
+    ARCHIVE_MISSING,
+    ARCHIVE_PRESENT,
+    adversarial_population,
+    archive_outer,
+    archive_paths,
     collinear_run,
     comb,
+    from_archive,
     histogram,
     is_simple,
     parallel,
@@ -186,6 +197,8 @@ def _population_tuple():
     # clockwise and turned a quarter
     for name, P in HAND_PARTS:
         pop += [(name, P), (f"{name}-cw", P[::-1]), (f"{name}-turned", [(-y, x) for x, y in P])]
+    # last, so that the parts above keep their places (and the slices of NAMES theirs)
+    pop += [(name, P) for name, P in adversarial_population() if len(P) <= MAX_N]
     names = [name for name, _ in pop]
     assert len(set(names)) == len(names), Counter(names).most_common(3)
     return tuple((name, tuple(P)) for name, P in pop)
@@ -194,10 +207,13 @@ def _population_tuple():
 POPULATION = [(name, list(P)) for name, P in _population_tuple()]
 NAMES = [name for name, _ in POPULATION]
 PARTS = dict(POPULATION)
+# the parts without the archive's: what a bare clone compares
+GENERATED = [name for name in NAMES if not from_archive(name)]
 
 
 ALL_NAMES = [name for name in NAMES if len(PARTS[name]) <= ALL_MAX_N]
 ALL_SET = set(ALL_NAMES)
+ALL_GENERATED = [name for name in ALL_NAMES if not from_archive(name)]
 
 
 @functools.lru_cache(maxsize=None)
@@ -280,22 +296,36 @@ def _diff(label, want, got, types=TYPES):
 # ------------------------------------------------------------------------------------
 
 def test_the_comparison_is_large_and_varied():
-    assert len(POPULATION) >= MIN_COMPARED, len(POPULATION)
-    nonempty = sum(1 for name in NAMES if any(reference_result(name).values()))
+    """Large and varied without the archive's parts (so in a bare clone too)."""
+    assert len(GENERATED) >= MIN_COMPARED, len(GENERATED)
+    nonempty = sum(1 for name in GENERATED if any(reference_result(name).values()))
     assert nonempty >= MIN_NONEMPTY, nonempty
     types = Counter()
-    for name in NAMES:
+    for name in GENERATED:
         for kind, s in reference_result(name).items():
             types[kind] += len(s)
     assert types["3e"] > 1000 and types["1v+1e"] > 100, types
-    cw = sum(1 for name in NAMES if not SecondOrderReference(PARTS[name]).ccw)
-    with_pairs = sum(1 for name in NAMES if reference_result(name)["1v+1e"])
+    cw = sum(1 for name in GENERATED if not SecondOrderReference(PARTS[name]).ccw)
+    with_pairs = sum(1 for name in GENERATED if reference_result(name)["1v+1e"])
     assert cw >= 25 and with_pairs >= 15, (cw, with_pairs)
     families = {"star", "star_int", "comb", "slit", "parallel", "collinear_run",
-                "triangle", "offset-1e9", "scale-1e-9", "x-saw", "x-regular", "archive"}
+                "triangle", "offset-1e9", "scale-1e-9", "x-saw", "x-regular", "two_opt",
+                "spiral", "rotated_rational", "many_collinear", "near_degenerate"}
     for fam in families:
         assert any(name.startswith(fam) or name.startswith(f"x-{fam}")
-                   for name in NAMES), fam
+                   for name in GENERATED), fam
+
+
+@pytest.mark.skipif(not ARCHIVE_PRESENT, reason=ARCHIVE_MISSING)
+def test_the_archive_parts_are_compared():
+    """With the archive beside the clone, each of its simple parts of at most ``MAX_N``
+    edges is in the comparison, those of at most ``ALL_MAX_N`` in the every-type one."""
+    simple = {f"archive-{path.stem}": len(P) for path in archive_paths()
+              for P in [archive_outer(path)] if is_simple(P)}
+    want = {name for name, n in simple.items() if n <= MAX_N}
+    assert want and {name for name in NAMES if from_archive(name)} == want
+    small = {name for name in want if simple[name] <= ALL_MAX_N}
+    assert small and {name for name in ALL_NAMES if from_archive(name)} == small
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -305,11 +335,12 @@ def test_engine_matches_reference(name):
 
 
 def test_the_every_type_comparison_is_large_and_varied():
-    assert len(ALL_NAMES) >= MIN_COMPARED, len(ALL_NAMES)
+    """Large and varied without the archive's parts (so in a bare clone too)."""
+    assert len(ALL_GENERATED) >= MIN_COMPARED, len(ALL_GENERATED)
     parts_with = Counter()
     rows = Counter()
     ways = Counter()
-    for name in ALL_NAMES:
+    for name in ALL_GENERATED:
         sets = reference_all_sets(name)
         for kind, v in sets.items():
             parts_with[kind] += bool(v)
@@ -322,13 +353,14 @@ def test_the_every_type_comparison_is_large_and_varied():
     # every way, and each of them as the only one
     for w in ((CONCURRENT,), (PINCH,), (FORM_CLOSURE,)):
         assert ways[w] >= 40, ways
-    rect = [nm for nm in ALL_NAMES if _is_rectilinear(PARTS[nm])]
+    rect = [nm for nm in ALL_GENERATED if _is_rectilinear(PARTS[nm])]
     rect_pinch = [nm for nm in rect if any(PINCH in w for w in reference_all(nm).values())]
-    cw = sum(1 for nm in ALL_NAMES if not SecondOrderReference(PARTS[nm]).ccw)
+    cw = sum(1 for nm in ALL_GENERATED if not SecondOrderReference(PARTS[nm]).ccw)
     assert len(rect) >= 40 and len(rect_pinch) >= 25 and cw >= 30, (len(rect), len(rect_pinch), cw)
     for fam in ("star", "star_int", "x-saw", "polyomino", "histogram", "comb", "slit", "x-shape",
-                "offset-1e9", "scale-1e-9", "x-rect", "archive", "parallel", "L-shape", "U-slot"):
-        assert any(fam in nm for nm in ALL_NAMES), fam
+                "offset-1e9", "scale-1e-9", "x-rect", "parallel", "L-shape", "U-slot",
+                "two_opt", "rotated_rational", "near_degenerate"):
+        assert any(fam in nm for nm in ALL_GENERATED), fam
 
 
 @pytest.mark.parametrize("name", ALL_NAMES)
@@ -586,16 +618,17 @@ def test_pair_meet_is_the_vertex_exactly():
     double, not a rounding of it. (The engine build of 2026-12-13 13:16 reports some
     pair meets one ulp off, e.g. star-33 (e11, v3): meet x -0.05775510527459107 for the
     vertex's -0.05775510527459108; the build before gave the vertex exactly.)"""
-    bad, checked = [], 0
+    bad, checked = [], Counter()
     for name, P, names, row in _region_rows(max_rows_per_part=0):
         if len(names) != 2:
             continue
         v = int(names[1][1:])
         meet = (float(row["meet"][0]), float(row["meet"][1]))
-        checked += 1
+        checked["archive" if from_archive(name) else "generated"] += 1
         if meet != tuple(P[v]):
             bad.append((name, names, meet, tuple(P[v])))
-    assert checked > 200, checked
+    assert checked["generated"] > 200, checked  # without the archive's parts too
+    checked = sum(checked.values())
     assert not bad, (f"{len(bad)} of {checked} pairs, parts {sorted({b[0] for b in bad})}, "
                      f"e.g. {bad[:3]}")
 

@@ -14,7 +14,18 @@ retries until it holds. Families:
   triangles;
 * transforms: translation to 1e9 + 0.5 offsets, 1e-9 and 2^-30 scale; every third
   random part is reversed so both orientations occur;
-* the outer contours of the interesting-polygon archive.
+* the outer contours of the interesting-polygon archive (``ARCHIVE_DIR``, in
+  ``../shared`` beside the clone; absent from a bare clone: ``ARCHIVE_PRESENT``,
+  ``ARCHIVE_MISSING``);
+* generated adversarial parts (``adversarial_population``, not in ``population``:
+  suites whose size and variety came largely from the archive's parts add them after
+  their own, so that they stay large and varied in a bare clone): random simple
+  polygons that are not star-shaped (``two_opt``: random points untangled by 2-opt
+  moves, like the archive's random polygons; ``spiral``), rectilinear parts turned by a
+  rational (Pythagorean) angle with exact integer coordinates (``rotated_rational``),
+  many straight-angle vertices per edge (``many_collinear``) and near-degenerate parts
+  (``near_degenerate``: a vertex 1e-12 off a straight line, edges 2^-40 off parallel, a
+  1e-9 chamfer, a spike 1e-10 from an edge, a rectilinear part turned by a float angle).
 
 Finger sets (tuples of the binding contract) come from ``random_fingers`` (1 to 8
 fingers, edge fingers at random or dyadic t, concave-vertex fingers, repeated edges) and
@@ -35,6 +46,10 @@ from .wrenches import ExactPolygon, cross
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 ARCHIVE_DIR = REPO_ROOT / ".." / "shared" / "parts" / "interesting-polygon-archive"
+#: The archive is beside the clone in CI, not in a bare ``git clone``: tests that need it
+#: skip with ``ARCHIVE_MISSING`` as the reason.
+ARCHIVE_PRESENT = ARCHIVE_DIR.is_dir()
+ARCHIVE_MISSING = "../shared/parts/interesting-polygon-archive not beside the clone"
 
 DYADIC_T = [Fraction(1, 2), Fraction(1, 4), Fraction(3, 4), Fraction(1, 8),
             Fraction(3, 8), Fraction(5, 8), Fraction(7, 8), Fraction(1, 16)]
@@ -423,6 +438,155 @@ def triangle(rng):
     return [(0.0, 0.0), (1.0, 0.0), (0.5, rng.choice([1e-6, 2.0 ** -30, 1e-3]))]
 
 
+def _proper_crossing(a, b, c, d) -> bool:
+    """Segments ab and cd cross at a point inside both (float orientation tests; the
+    result is checked exactly by ``polygon``)."""
+    def o(p, q, r):
+        v = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+        return (v > 0) - (v < 0)
+    return o(a, b, c) * o(a, b, d) < 0 and o(c, d, a) * o(c, d, b) < 0
+
+
+def two_opt(rng, n=None, integer=None):
+    """Random simple polygon, in general not star-shaped (many concave vertices facing
+    each other across the part, like the archive's random polygons): random points in a
+    square (floats, or integers on a grid of 30 to 1000), visited in random order, every
+    pair of crossing edges replaced by reversing the path between them (a 2-opt move:
+    the tour gets shorter, so this ends; the orientation tests are in floats, so the
+    passes are capped, and ``polygon`` checks the result exactly)."""
+    rng = _rng(rng)
+    n = n or rng.randint(8, 40)
+    integer = rng.random() < 0.4 if integer is None else integer
+    if integer:
+        R = rng.choice([30, 100, 1000])
+        pts = sorted({(float(rng.randint(0, R)), float(rng.randint(0, R))) for _ in range(n)})
+    else:
+        pts = [(rng.random(), rng.random()) for _ in range(n)]
+    rng.shuffle(pts)
+    m = len(pts)
+    changed, passes = True, 0
+    while changed and passes < 10 * m:
+        changed, passes = False, passes + 1
+        for i in range(m - 2):
+            for j in range(i + 2, m if i else m - 1):
+                if _proper_crossing(pts[i], pts[i + 1], pts[j], pts[(j + 1) % m]):
+                    pts[i + 1:j + 1] = pts[i + 1:j + 1][::-1]
+                    changed = True
+    return pts
+
+
+def spiral(rng, turns=None, per_turn=None):
+    """A thick spiral arm (an outer and an inner side joined at both ends), jittered: far
+    from star-shaped, ``2 * (turns * per_turn + 1)`` vertices."""
+    rng = _rng(rng)
+    turns = turns or rng.randint(1, 3)
+    per_turn = per_turn or rng.randint(8, 12)
+    k = turns * per_turn
+    pitch, width = 1.0, rng.uniform(0.35, 0.6)
+    outer, inner = [], []
+    for j in range(k + 1):
+        a = 2 * math.pi * j / per_turn
+        r = 1.0 + pitch * a / (2 * math.pi)
+        jit = rng.uniform(-0.05, 0.05)
+        outer.append(((r + width / 2 + jit) * math.cos(a), (r + width / 2 + jit) * math.sin(a)))
+        inner.append(((r - width / 2 + jit) * math.cos(a), (r - width / 2 + jit) * math.sin(a)))
+    return outer + inner[::-1]
+
+
+PYTHAGOREAN = [(3, 4, 5), (5, 12, 13), (8, 15, 17), (7, 24, 25), (20, 21, 29)]
+
+
+def rotated_rational(rng):
+    """A rectilinear part with integer coordinates (polyomino, comb, histogram, or an L, U
+    or plus) turned by a rational angle (cos, sin) = (a / c, b / c) and scaled by c: the
+    coordinates stay exact integers, perpendicular and parallel edges stay exactly so,
+    none of them axis-parallel."""
+    rng = _rng(rng)
+    a, b, c = rng.choice(PYTHAGOREAN)
+    if rng.random() < 0.5:
+        a, b = b, a
+    kind = rng.randrange(4)
+    if kind == 0:
+        lines = [float(k) for k in range(64)]
+        P = polyomino(rng, rng.randint(3, 14), xs=lines, ys=lines)
+    elif kind == 1:
+        # rounded to eighths (``polygon`` retries if that breaks it)
+        P = [(round(8 * x), round(8 * y)) for x, y in comb(rng, rng.randint(2, 5), saw=False)]
+    elif kind == 2:
+        P = [(round(8 * x), round(8 * y)) for x, y in histogram(rng, k=rng.randint(2, 6))]
+    else:
+        P = rng.choice([
+            [(0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3)],
+            [(0, 0), (5, 0), (5, 3), (4, 3), (4, 1), (1, 1), (1, 3), (0, 3)],
+            [(1, 0), (2, 0), (2, 1), (3, 1), (3, 2), (2, 2), (2, 3), (1, 3), (1, 2), (0, 2),
+             (0, 1), (1, 1)]])
+    dx, dy = rng.randint(-50, 50), rng.randint(-50, 50)
+    return [(float(a * x - b * y + dx), float(b * x + a * y + dy)) for x, y in P]
+
+
+def many_collinear(rng):
+    """A part with many straight-angle vertices: every edge of an integer base (a random
+    two_opt polygon, a rectilinear one or a triangle) split at up to seven of its eighths,
+    so the coordinates stay exact."""
+    rng = _rng(rng)
+    kind = rng.randrange(3)
+    if kind == 0:
+        base = polygon(lambda r: two_opt(r, n=r.randint(5, 9), integer=True),
+                       rng.randrange(2 ** 32))
+    elif kind == 1:
+        base = [(0.0, 0.0), (8.0, 0.0), (8.0, 8.0), (4.0, 8.0), (4.0, 4.0), (0.0, 4.0)]
+    else:
+        base = [(0.0, 0.0), (16.0, 0.0), (8.0, 24.0)]
+    out = []
+    n = len(base)
+    for i in range(n):
+        a, b = base[i], base[(i + 1) % n]
+        out.append(a)
+        for t in sorted(rng.sample(range(1, 8), rng.randint(1, 7))):
+            out.append((a[0] + t * (b[0] - a[0]) / 8, a[1] + t * (b[1] - a[1]) / 8))
+    return out
+
+
+def near_degenerate(rng, kind=None):
+    """Parts a hair away from a degenerate one (each still simple, exactly):
+
+    0. a vertex 1e-12 (relative) off the straight line of its neighbours, inward or
+       outward (nearly straight, barely concave or convex);
+    1. opposite edges 2^-40 off parallel (a trapezoid, or a U whose inner walls lean);
+    2. a corner cut by a chamfer of length 1e-9;
+    3. a spike whose tip is 1e-10 from a non-adjacent edge (nearly touching);
+    4. a rectilinear part turned by a float angle: perpendicular and parallel edges are
+       only nearly so after rounding.
+    """
+    rng = _rng(rng)
+    kind = rng.randrange(5) if kind is None else kind
+    if kind == 0:
+        eps = rng.choice([1e-12, -1e-12, 2.0 ** -40, -(2.0 ** -40)])
+        s = rng.choice([1.0, 4.0, 100.0])
+        return [(0.0, 0.0), (s / 2, eps * s), (s, 0.0), (s, s), (s / 3, s * 0.75), (0.0, s)]
+    if kind == 1:
+        d = 2.0 ** -40
+        if rng.random() < 0.5:
+            return [(0.0, 0.0), (4.0, 0.0), (3.0, 2.0 + d), (1.0, 2.0)][::rng.choice([1, -1])]
+        return [(0.0, 0.0), (5.0, 0.0), (5.0, 3.0), (4.0, 3.0), (4.0 - d, 1.0), (1.0 + d, 1.0),
+                (1.0, 3.0), (0.0, 3.0)]
+    if kind == 2:
+        c = rng.choice([1e-9, 2.0 ** -30])
+        return [(0.0, 0.0), (2.0 - c, 0.0), (2.0, c), (2.0, 2.0), (1.0, 1.0 + c), (0.0, 2.0)]
+    if kind == 3:
+        g = rng.choice([1e-10, 2.0 ** -33])
+        return [(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (2.5, 1.0), (2.0, g), (1.5, 1.0),
+                (0.0, 1.0)] if rng.random() < 0.5 else \
+            [(0.0, 0.0), (4.0, 0.0), (4.0, 3.0), (2.2, 3.0), (2.0, g), (1.8, 3.0), (0.0, 3.0)]
+    ang = rng.uniform(0.05, 1.5)
+    base = rng.choice([
+        [(0, 0), (3, 0), (3, 1), (1, 1), (1, 3), (0, 3)],
+        [(0, 0), (5, 0), (5, 3), (4, 3), (4, 1), (1, 1), (1, 3), (0, 3)],
+        [(0, 0), (4, 0), (4, 4), (0, 4)]])
+    ca, sa = math.cos(ang), math.sin(ang)
+    return [(ca * x - sa * y, sa * x + ca * y) for x, y in base]
+
+
 def translate(P, dx, dy):
     return [(x + dx, y + dy) for x, y in P]
 
@@ -432,7 +596,13 @@ def scale(P, s):
 
 
 def archive_paths():
+    """The archive's part files; none when it is not beside the clone."""
     return sorted(ARCHIVE_DIR.glob("*.json"))
+
+
+def from_archive(name: str) -> bool:
+    """Whether a population name is one of the archive's parts."""
+    return name.startswith("archive-")
 
 
 def archive_outer(path) -> list:
@@ -473,6 +643,41 @@ def population(seed=20240601, n_random=60):
     bad = [name for name, P in out if not is_simple(P)]
     assert not bad, bad
     return out
+
+
+def adversarial_population(seed=0xAD5E):
+    """(name, vertices) of the generated adversarial parts (named by family): random
+    non-star-shaped polygons of 8 to 60 vertices (``two_opt``, integer and float), two
+    spirals, rotated rational, many-collinear and near-degenerate parts (every kind),
+    and some of them clockwise, offset by 1e9 + 0.5 or scaled by 1e-9 and by 1e3 (not a
+    power of two: rounded, then checked simple). Independent of the archive: they keep a
+    population large and varied (many concave vertices facing each other across the
+    part, as in the archive's parts) in a bare clone."""
+    rng = random.Random(seed)
+    out = []
+
+    def add(name, P):
+        out.append((name, P[::-1] if len(out) % 3 == 1 else P))
+
+    sizes = [8, 12, 16, 20, 24, 28, 30, 36, 44, 52, 60, 26]
+    for k, size in enumerate(sizes):
+        add(f"two_opt-{k}", polygon(lambda r, size=size: two_opt(r, n=size, integer=k % 3 == 0),
+                                    rng.randrange(2 ** 32)))
+    for k, (turns, per) in enumerate([(2, 8), (3, 10)]):
+        add(f"spiral-{k}", polygon(lambda r: spiral(r, turns, per), rng.randrange(2 ** 32)))
+    for k in range(5):
+        add(f"rotated_rational-{k}", polygon(rotated_rational, rng.randrange(2 ** 32)))
+    for k in range(4):
+        add(f"many_collinear-{k}", polygon(many_collinear, rng.randrange(2 ** 32)))
+    for k in range(10):
+        add(f"near_degenerate-{k}", polygon(lambda r: near_degenerate(r, k % 5),
+                                            rng.randrange(2 ** 32)))
+    for k in range(2):
+        base = polygon(lambda r: two_opt(r, n=r.randint(10, 16)), rng.randrange(2 ** 32))
+        out.append((f"two_opt-offset-1e9-{k}", translate(base, 1e9 + 0.5, -(1e9 + 0.5))))
+        out.append((f"two_opt-scale-1e-9-{k}", scale(base, 1e-9)))
+        out.append((f"two_opt-scale-1e3-{k}", scale(base, 1e3)))
+    return [(name, P) for name, P in out if is_simple(P)]
 
 
 # ----------------------------------------------------------------------------------
