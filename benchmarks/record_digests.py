@@ -12,7 +12,11 @@ canonical JSON) through a pipe into SHA-256, so no record file touches the disk.
 parts: ``examples/``, the families of the benchmark scripts (combs, random stars, convex
 polygons, staircases, saws) at the sizes those scripts write records for, and the
 polygon archive in ``../shared/parts`` when it is there. ``--quick`` keeps the small
-parts only (about a minute).
+parts only (about five minutes); ``--bench`` digests instead exactly what each benchmark
+script computes and writes, at every size it runs (the outputs of
+``enumerate_form.py``, ``enumerate_force.py``, ``enumerate_second_order.py``,
+``rect_three_fingers.py``, ``regions.py``, ``feature_stats.py``, ``batch_check.py`` and
+``stream_memory.py``; about an hour).
 """
 
 from __future__ import annotations
@@ -186,6 +190,104 @@ def parts(quick: bool) -> list[tuple[str, Polygon, str]]:
     return out
 
 
+def bench_plan() -> list[tuple[str, Polygon, list]]:
+    """(name, part, jobs) for what the benchmark scripts compute and write (their sizes and
+    their limits on what they write)."""
+    fam = {"comb": comb, "star": star, "convex": convex, "staircase": staircase, "saw": saw}
+    jobs: dict[tuple[str, int], list] = {}
+
+    def add(f, size, name, job):
+        jobs.setdefault((f, size), []).append((name, job))
+
+    def value(fn):
+        return ("value", fn)
+
+    # enumerate_form.py: counts everywhere, records up to its write limits (edges).
+    for f, sizes, limit in [("comb", [5, 10, 20, 25, 40, 50, 100, 200, 400, 800], 400),
+                            ("star", [20, 40, 60, 80, 120, 200, 260, 300], 120),
+                            ("convex", [50, 100, 200], 200), ("staircase", [10, 20, 50, 100], 200)]:
+        for n in sizes:
+            add(f, n, "form-count", lambda p: value(lambda: p.count("form")))
+            add(f, n, "form.jsonl", lambda p, limit=limit: (lambda path: p.write_grasps(path)) if p.n <= limit else None)
+    # enumerate_force.py
+    for f, sizes, mus, limit in [("comb", [25, 50, 100, 200, 400, 800], {0.25: 3200, 1.0: 800}, 800),
+                                 ("star", [40, 80, 120, 200], {0.25: 200, 1.0: 200}, 120)]:
+        for n in sizes:
+            for mu, largest in mus.items():
+                add(f, n, f"force-{mu}-count", lambda p, mu=mu, largest=largest:
+                    value(lambda: p.count("force", mu=mu)) if p.n <= largest else None)
+                add(f, n, f"force-{mu}.jsonl", lambda p, mu=mu, largest=largest, limit=limit:
+                    (lambda path: p.write_grasps(path, kind="force", mu=mu))
+                    if p.n <= min(largest, limit) else None)
+    # enumerate_second_order.py: records up to 3,000,000.
+    for f, sizes in [("saw", [50, 100, 200, 400, 800, 1600]), ("comb", [25, 50, 100, 200, 400, 800]),
+                     ("convex", [100, 200, 400, 800, 1600, 3200]), ("star", [50, 100, 200, 400])]:
+        for n in sizes:
+            add(f, n, "second-order-count", lambda p: value(lambda: p.count("second-order")))
+            add(f, n, "second-order.jsonl", lambda p: (lambda path: p.write_grasps(path, kind="second-order"))
+                if sum(p.count("second-order")["second-order"].values()) <= 3_000_000 else None)
+    # rect_three_fingers.py: records up to 5,000,000.
+    for f, sizes in [("comb", [25, 100, 200, 400, 800]), ("staircase", [50, 200, 400, 800])]:
+        for n in sizes:
+            add(f, n, "form-3-count", lambda p: value(lambda: p.count(max_fingers=3)))
+            add(f, n, "form-3.jsonl", lambda p: (lambda path: p.write_grasps(path, max_fingers=3))
+                if sum(p.count(max_fingers=3)["form"].values()) <= 5_000_000 else None)
+    # regions.py: top 10 and 100, the full ranking up to 2,500,000; patches.
+    for f, sizes in [("comb", [25, 50, 100, 200, 400]), ("convex", [100, 200, 400]), ("star", [50, 100, 200])]:
+        for n in sizes:
+            add(f, n, "top10-100", lambda p: value(lambda: [p.enumerate("form", top=10),
+                                                             p.enumerate("form", top=100)]))
+            add(f, n, "ranked.jsonl", lambda p: (lambda path: p.write_grasps(path, rank="margin"))
+                if sum(p.count("form")["form"].values()) <= 2_500_000 else None)
+    for f, sizes, eps_of in [("comb", [25, 50, 100], lambda p: 1.0),
+                             ("star", [20, 40, 60], lambda p: float(np.hypot(p.bbox[2] - p.bbox[0],
+                                                                             p.bbox[3] - p.bbox[1])) / 20)]:
+        for n in sizes:
+            add(f, n, "patch-counts", lambda p, e=eps_of: value(lambda: p.count_regions(e(p))))
+            add(f, n, "regions.jsonl", lambda p, e=eps_of: (lambda path: p.write_regions(path, epsilon=e(p)))
+                if sum(p.count_regions(e(p))["region"].values()) <= 5_000_000 else None)
+    # feature_stats.py
+    for f, sizes in [("comb", [25, 50, 100, 200, 400]), ("star", [60, 120, 200]), ("convex", [100, 200])]:
+        for n in sizes:
+            add(f, n, "feature-counts-sample", lambda p: value(lambda: [p.feature_counts(),
+                                                                         p.enumerate("form", sample=1000, seed=1)]))
+    # batch_check.py (on a tenth of its grasps) and stream_memory.py (the 1,600-edge comb, CSV).
+    for f, n in [("star", 40), ("comb", 20)]:
+        add(f, n, "check-batch", lambda p: value(lambda: _check_batch(p)))
+    add("comb", 400, "form.csv", lambda p: lambda path: p.write_grasps(path, format="csv"))
+    out = []
+    for (f, n), js in jobs.items():
+        out.append((f"{f}({n})", fam[f](n), js))
+    return out
+
+
+def _check_batch(part: Polygon, grasps: int = 100_000) -> list:
+    rng = np.random.default_rng(20261213)
+    features = rng.integers(0, part.n, (grasps, 4))
+    t = rng.random((grasps, 4))
+    return [part.check_batch(features, t, **kw) for kw in
+            ({}, {"mu": 0.3}, {"second_order": True}, {"margin": True})]
+
+
+def run_bench() -> dict:
+    out = {}
+    for name, part, js in bench_plan():
+        t0 = time.perf_counter()
+        for job_name, make in js:
+            job = make(part)
+            if job is None:
+                continue
+            key = f"bench {name} {job_name}"
+            try:
+                out[key] = digest_value(job[1]()) if isinstance(job, tuple) else piped(job)
+            except BaseException as e:
+                if isinstance(e, KeyboardInterrupt):
+                    raise
+                out[key] = ["error", type(e).__name__, str(e)]
+        print(f"{name:40s} {time.perf_counter() - t0:7.1f} s", flush=True)
+    return out
+
+
 def run(quick: bool) -> dict:
     out = {}
     for name, part, size in parts(quick):
@@ -213,6 +315,7 @@ def run(quick: bool) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--bench", action="store_true")
     ap.add_argument("--out")
     ap.add_argument("--compare", nargs=2, metavar=("BEFORE", "AFTER"))
     args = ap.parse_args()
@@ -223,7 +326,7 @@ def main() -> None:
             print(f"DIFFERS {k}: {a.get(k)} -> {b.get(k)}")
         print(f"{len(a)} and {len(b)} digests, {len(diff)} differ")
         sys.exit(1 if diff else 0)
-    d = run(args.quick)
+    d = run_bench() if args.bench else run(args.quick)
     total = sum(v[1] for v in d.values() if isinstance(v, (list, tuple)) and len(v) == 2 and isinstance(v[1], int))
     print(f"{len(d)} digests of {total / 1e9:.2f} GB")
     if args.out:

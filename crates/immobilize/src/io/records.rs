@@ -1,3 +1,6 @@
+//! Grasp records as JSONL and CSV (FORMATS.md): rendered without `core::fmt` on the hot
+//! path, batch by batch, and written in order through a buffered sink.
+
 use std::io::{self, Write};
 
 use crate::enumerate::Enumerate;

@@ -1,3 +1,6 @@
+//! The number types predicates are written in once: [`Ring`] over `Approx` (the filter,
+//! whose signs may be unknown) and `Dyadic` (exact).
+
 use super::{Approx, Dyadic, ExactParam, Sign};
 
 /// The operations a predicate may use: a commutative ring with exact embedding of doubles.

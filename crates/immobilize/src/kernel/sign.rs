@@ -1,3 +1,5 @@
+//! The sign of a predicate: what every exact decision returns.
+
 /// The sign of an exactly evaluated expression. Predicates return this, never a float.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Sign {

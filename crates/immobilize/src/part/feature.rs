@@ -1,3 +1,6 @@
+//! Features (what a finger touches) and fingers (where it sits) of a polygon, and the
+//! errors of placing them.
+
 use crate::kernel::ExactParam;
 
 /// A feature of a polygon that a finger can touch.

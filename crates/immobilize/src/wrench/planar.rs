@@ -1,3 +1,6 @@
+//! Planar wrenches of point fingers on a polygon: the generators of a grasp, evaluated in
+//! any [`Ring`](crate::kernel::Ring), and the set of them with filtered and exact values.
+
 use std::cell::OnceCell;
 
 use crate::kernel::{cross3, cross_nonzero_static, det3, det3_static, Approx, Dyadic, ExactParam, Ring, Sign};

@@ -1,9 +1,13 @@
+//! The form-closure enumeration against its own candidate loop (walks with and without
+//! bit tables, counts, per-feature counts, samples, the pipeline's order), on random,
+//! quantized and rectilinear parts; the Python suite compares it with the LP reference.
+
 use std::collections::{BTreeMap, HashMap, HashSet};
 
 use crate::enumerate::pipeline::{BATCH, IN_FLIGHT};
-use super::*;
 use crate::grasp::combination_type;
 use crate::part::Feature;
+use super::*;
 use super::driver::*;
 use super::item_table::ItemTable;
 

@@ -1,3 +1,6 @@
+//! Independent regions: the box test against every corner, the most robust regions, the
+//! margin of a placement, patch tuples against every patch tuple, the ranking's bounds.
+
 use crate::closure::positive_span::spans;
 use crate::closure::region::{placement_margin, region_holds};
 use crate::enumerate::polygon::combination::region::best_region;

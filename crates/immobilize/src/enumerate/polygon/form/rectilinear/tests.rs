@@ -1,3 +1,6 @@
+//! The rectilinear routines (sections 3.3.1 to 3.3.4, three vertices, the cut) against
+//! every candidate decided by the general test, on random rectilinear parts.
+
 use rand::{Rng, SeedableRng};
 
 use crate::enumerate::polygon::combination::rectilinear::decide;
