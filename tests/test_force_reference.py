@@ -312,3 +312,45 @@ def test_invariance_under_exact_rigid_motion_and_scaling(mu):
         assert mapped == want, (name, "mirror+reverse")
         assert _types(got) == _types(base)
     assert translated >= 10, translated
+
+
+# ------------------------------------------------------------------------------------
+# one combination of more fingers than the enumeration lists
+# ------------------------------------------------------------------------------------
+
+def test_witness_of_four_to_six_fingers_matches_the_reference():
+    # Regression: `witness(features, mu=...)` of four or more features indexed past the
+    # corner selection of three features and panicked. The decision and the witness now
+    # take up to eight fingers (the corner lemma holds for any number of features).
+    import random
+
+    from reference.enumerate_force import ForceReference
+
+    rng = random.Random(20261222)
+    names = NAMES[::3]
+    yes = no = 0
+    for name in names:
+        P = PARTS[name]
+        part = Polygon(P)
+        for mu in (0.1, 0.5):
+            ref = ForceReference(P, mu)
+            feats = ref.features()
+            for _ in range(6):
+                k = rng.randint(4, min(6, len(feats) + 1))
+                ms = []
+                while len(ms) < k:
+                    f = rng.choice(feats)
+                    if ms.count(f) < (2 if f[0] == "e" else 1):
+                        ms.append(f)
+                ms = list(canonical(ms))
+                want, _ = ref.admits_force_closure(ms)
+                got = part.witness(ms, mu=mu)
+                assert (got is not None) == want, (name, mu, ms)
+                if got is not None:
+                    yes += 1
+                    fingers = [str(f) for f in got]
+                    assert sorted(f.split(":")[0] for f in fingers) == sorted(ms)
+                    assert part.check(fingers, mu=mu).force_closure, (name, mu, ms, fingers)
+                else:
+                    no += 1
+    assert yes >= 20 and no >= 5, (yes, no)

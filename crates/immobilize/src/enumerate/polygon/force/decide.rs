@@ -9,16 +9,18 @@ use crate::part::{Feature, Finger, Polygon};
 use crate::wrench::WrenchSet;
 use super::table::{Corner, Table, PER};
 
-/// A selection of corners (the generators of a candidate multiset).
-pub(crate) struct Sel<'t> {
+/// A selection of corners (the generators of a candidate multiset): at most `N / 4`
+/// features (12 for the three of the search, 32 for the eight fingers of one question).
+pub(crate) struct Sel<'t, const N: usize> {
     t: &'t Table,
-    pub(crate) idx: [u32; 12],
+    pub(crate) idx: [u32; N],
     pub(crate) len: usize,
 }
 
-impl<'t> Sel<'t> {
-    pub(crate) fn of(t: &'t Table, feats: &[u32]) -> Sel<'t> {
-        let mut idx = [0u32; 12];
+impl<'t, const N: usize> Sel<'t, N> {
+    pub(crate) fn of(t: &'t Table, feats: &[u32]) -> Sel<'t, N> {
+        assert!(feats.len() * PER <= N, "{} features: at most {} in one selection", feats.len(), N / PER);
+        let mut idx = [0u32; N];
         let mut len = 0;
         for &f in feats {
             for c in 0..PER {
@@ -33,7 +35,7 @@ impl<'t> Sel<'t> {
     }
 }
 
-impl SpanPredicates for Sel<'_> {
+impl<const N: usize> SpanPredicates for Sel<'_, N> {
     fn len(&self) -> usize {
         self.len
     }
@@ -68,9 +70,15 @@ impl SpanPredicates for Sel<'_> {
     }
 }
 
-/// Does the multiset (distinct table features) admit force closure? Exact.
+/// Does the multiset (distinct table features) admit force closure? Exact. The corner
+/// lemma (module [`super`]) holds for any number of features: the search asks about two
+/// and three, a check about up to eight.
 pub(crate) fn closes(t: &Table, feats: &[u32]) -> Result<(), Option<Separator>> {
-    separating_pair(&Sel::of(t, feats))
+    if feats.len() * PER <= 12 {
+        separating_pair(&Sel::<12>::of(t, feats))
+    } else {
+        separating_pair(&Sel::<{ 4 * crate::part::MAX_FINGERS }>::of(t, feats))
+    }
 }
 
 /// Positive weights (doubles) balancing the corners of `feats`, or `None`: the
@@ -188,8 +196,8 @@ fn centre(g: &[[f64; 3]], lam: &mut [f64]) -> bool {
         let y: [f64; 4] = std::array::from_fn(|row| m[row][4] / m[row][row]);
         let mut step = 1.0f64;
         let mut change = 0.0f64;
-        // At most 12 corners (three features of four): no allocation per step.
-        let mut delta = [0.0f64; 3 * PER];
+        // At most 32 corners (eight fingers of four): no allocation per step.
+        let mut delta = [0.0f64; crate::part::MAX_FINGERS * PER];
         for i in 0..k {
             let by = g[i][0] * y[0] + g[i][1] * y[1] + g[i][2] * y[2] + y[3];
             let d = lam[i] - lam[i] * lam[i] * by;

@@ -282,7 +282,7 @@ pub(crate) fn grasp(part: &Polygon, t: &Table, mu: &ExactParam, pairs: &PairSet,
 /// Every extreme separating ray of a pair that does not close (its exact positive-span
 /// scan, run to the end instead of stopping at the first separator).
 fn pair_rays(t: &Table, a: u32, b: u32) -> (Vec<Ray>, bool) {
-    let sel = Sel::of(t, &[a, b]);
+    let sel = Sel::<12>::of(t, &[a, b]);
     let m = sel.len;
     let mut rays = Vec::new();
     let mut complete = true;
@@ -327,7 +327,7 @@ fn pair_rays(t: &Table, a: u32, b: u32) -> (Vec<Ray>, bool) {
 /// can separate (each either has corners of the pair on both sides or is a ray, which
 /// `c` breaks), so only the pairs with a corner of `c` are scanned (38 of 66).
 fn closes_after_rays(t: &Table, a: u32, b: u32, c: u32) -> bool {
-    let sel = Sel::of(t, &[a, b, c]);
+    let sel = Sel::<12>::of(t, &[a, b, c]);
     let m = sel.len;
     for j in 2 * PER..m {
         for i in 0..j {
