@@ -330,7 +330,7 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
         finally:
             if progress is not None:
                 click.echo("", err=True)
-        click.echo(json.dumps(counts))
+        _write_text(json.dumps(counts) + "\n", output, "counts")
         return
     if kind == "all" and fmt == "csv":
         raise click.UsageError("--kind all writes JSONL only (the CSV columns differ per kind)")
@@ -362,12 +362,7 @@ def _write_feature_counts(table, fmt: str, output: str | None) -> None:
         per = {str(r["feature"]): {"total": int(r["total"]), **{t: int(r[t]) for t in types}}
                for r in table}
         text = json.dumps({"kind": "form", "per_feature": per}) + "\n"
-    if output is None:
-        click.echo(text, nl=False)
-    else:
-        with open(output, "w") as f:
-            f.write(text)
-        click.echo(f"wrote per-feature counts of {len(table)} features to {output}", err=True)
+    _write_text(text, output, f"per-feature counts of {len(table)} features")
 
 
 @cli.command()
@@ -404,8 +399,8 @@ def regions(part: str, epsilon: float, fmt: str, output: str | None, count_only:
     progress = _progress_bar() if sys.stderr.isatty() else None
     with _writing(progress):
         if count_only:
-            click.echo(json.dumps(polygon.count_regions(epsilon, max_fingers=max_fingers,
-                                                        progress=progress)))
+            counts = polygon.count_regions(epsilon, max_fingers=max_fingers, progress=progress)
+            _write_text(json.dumps(counts) + "\n", output, "counts")
         else:
             sys.stdout.flush()
             n = polygon.write_regions(output, epsilon=epsilon, format=fmt,
@@ -432,6 +427,20 @@ def _plot_best(polygon: Polygon, picture: str, top: int, max_fingers: int) -> No
     except OSError as exc:
         raise _OutputError(f"{picture}: cannot write file: {exc.strerror or exc}") from None
     click.echo(f"wrote {picture} ({len(records)} most robust grasps)", err=True)
+
+
+def _write_text(text: str, output: str | None, what: str) -> None:
+    """`text` to standard output, or to the file `output` (then a line on standard error
+    says what was written): `-o` means the same for every command that prints."""
+    if output is None:
+        click.echo(text, nl=False)
+        return
+    try:
+        with open(output, "w") as f:
+            f.write(text)
+    except OSError as exc:
+        raise _OutputError(f"{output}: cannot write file: {exc.strerror or exc}") from None
+    click.echo(f"wrote {what} to {output}", err=True)
 
 
 @contextlib.contextmanager
@@ -484,6 +493,14 @@ def _fail(message: str, status: int) -> int:
     return status
 
 
+def _silence_stdout() -> None:
+    # What is left in the buffer would fail again when Python flushes it at exit.
+    try:
+        sys.stdout = open(os.devnull, "w")
+    except OSError:
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; return (and, as a script, exit with) the status.
 
@@ -510,6 +527,11 @@ def main(argv: list[str] | None = None) -> int:
         # The reader went away (| head); that is not an error of ours.
         sys.stderr.close()
         return 0
+    except OSError as exc:
+        # Standard output cannot be written (a full disk): the output is incomplete.
+        _silence_stdout()
+        return _fail(f"error: cannot write to standard output: {exc.strerror or exc}",
+                     EXIT_BAD_INPUT)
     except Exception as exc:  # noqa: BLE001 - the promise is: never a traceback
         if os.environ.get("IMMOBILIZE_DEBUG"):
             raise

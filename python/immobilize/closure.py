@@ -44,6 +44,12 @@ def _bad_mu(message: str) -> InvalidGraspError:
     return InvalidGraspError(message, kind="bad-mu")
 
 
+#: The most digits a number of a finger, of mu or of a feature index may have (Python's
+#: limit on reading integers from text). Beyond it the input is refused, naming the limit.
+MAX_DIGITS = 4300
+#: Feature indices fit the engine's 64-bit indices; no part has nearly as many features.
+MAX_INDEX = 2**63 - 1
+
 _FEATURE = re.compile(r"([ev])(\d+)")
 _FINGER = re.compile(r"\s*([ev])(\d+)(?::(.*))?\s*")
 _DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
@@ -64,6 +70,11 @@ def parse_number(text: str) -> Number | None:
     float or Fraction or None
         None when the text is neither (the caller words the error, it knows the context).
 
+    Raises
+    ------
+    ValueError
+        When the text has more than :data:`MAX_DIGITS` digits.
+
     Examples
     --------
     >>> parse_number("0.25")
@@ -74,12 +85,33 @@ def parse_number(text: str) -> Number | None:
     True
     """
     text = text.strip()
+    digits = sum(c.isdigit() for c in text)
+    if digits > MAX_DIGITS:
+        raise _TooLong(digits)
     if _DECIMAL.fullmatch(text):
         return float(text)
     match = _FRACTION.fullmatch(text)
     if match and int(match.group(2)) != 0:
         return Fraction(int(match.group(1)), int(match.group(2)))
     return None
+
+
+class _TooLong(ValueError):
+    """A number with more than MAX_DIGITS digits; the caller says where it was."""
+
+    def __init__(self, digits: int):
+        super().__init__(digits)
+        self.digits = digits
+
+
+def _too_long(where: str, exc: _TooLong) -> InvalidGraspError:
+    return InvalidGraspError(f"{where} has {exc.digits} digits: at most {MAX_DIGITS} are read",
+                             kind="too-many-digits")
+
+
+def _abridged(text: str, keep: int = 24) -> str:
+    """A long text cut for a one-line message."""
+    return text if len(text) <= keep else f"{text[:keep // 2]}...{text[-keep // 2:]}"
 
 
 def _exact(value: Any) -> Number:
@@ -239,6 +271,9 @@ def _index(i: Any) -> int:
         raise _malformed(f"feature index {i!r}: expected a non-negative integer") from None
     if i < 0:
         raise _malformed(f"feature index {i}: expected a non-negative integer")
+    if i > MAX_INDEX:
+        raise InvalidGraspError(f"feature index {_abridged(str(i))} does not exist (indices are below 2^63)",
+                                kind="missing-feature")
     return i
 
 
@@ -278,6 +313,11 @@ def parse_finger(text: str | Finger) -> Finger:
     if not match:
         raise _malformed(f"finger {text!r}: expected e<i>:<t> or v<i>")
     kind, index, position = match.groups()
+    if len(index) > 20 or int(index) > MAX_INDEX:
+        what = "edge" if kind == "e" else "vertex"
+        raise InvalidGraspError(
+            f"finger {_abridged(text)}: {what} index {_abridged(index)} does not exist "
+            f"(indices are below 2^63)", kind=f"missing-{what}")
     feature = f"{kind}{int(index)}"
     if kind == "v":
         if position is not None:
@@ -287,7 +327,10 @@ def parse_finger(text: str | Finger) -> Finger:
     if position is None:
         raise _malformed(
             f"finger {text!r}: an edge finger needs a position, e.g. {feature}:0.5")
-    t = parse_number(position)
+    try:
+        t = parse_number(position)
+    except _TooLong as exc:
+        raise _too_long(f"finger {_abridged(text)}: t", exc) from None
     if t is None:
         raise _malformed(
             f"finger {text!r}: t = {position.strip()!r} is not a number "
@@ -329,7 +372,10 @@ def as_mu(mu: Any) -> Number | None:
     if mu is None:
         return None
     if isinstance(mu, str):
-        value = parse_number(mu)
+        try:
+            value = parse_number(mu)
+        except _TooLong as exc:
+            raise _too_long(f"mu = {_abridged(mu.strip())}", exc) from None
         if value is None:
             raise _bad_mu(
                 f"mu = {mu.strip()!r}: the friction coefficient must be a number "

@@ -514,7 +514,8 @@ def _rank(kind: str, rank, top, min_margin, include_redundant: bool) -> tuple[bo
             raise InvalidGraspError(f"min_margin = {min_margin!r}: expected a finite number >= 0",
                                     kind="bad-min-margin")
         min_margin = m
-    return True, None if top is None else int(top), min_margin
+    # More than any part has combinations keeps them all: the core counts in 64 bits.
+    return True, None if top is None else min(int(top), 2**63 - 1), min_margin
 
 
 def _sample(kind: str, sample, seed, ranked: bool) -> tuple[int | None, int]:
@@ -524,9 +525,13 @@ def _sample(kind: str, sample, seed, ranked: bool) -> tuple[int | None, int]:
     if kind != "form" or ranked:
         raise InvalidGraspError("sample is for kind 'form' without ranking", kind="bad-sample")
     for name, v in (("sample", sample), ("seed", seed)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0 or v >= 2**64:
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
             raise InvalidGraspError(f"{name} = {v!r}: expected an integer >= 0", kind=f"bad-{name}")
-    return int(sample), int(seed)
+    if seed >= 2**64:
+        raise InvalidGraspError(f"seed = {seed!r}: expected an integer from 0 to 2^64 - 1",
+                                kind="bad-seed")
+    # A sample larger than the part's combinations is all of them (64-bit counts).
+    return min(int(sample), 2**64 - 1), int(seed)
 
 
 def _fingers_from_core(fingers) -> list[Finger]:

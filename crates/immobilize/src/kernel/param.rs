@@ -39,6 +39,16 @@ pub enum ParamError {
     ZeroDenominator,
 }
 
+/// `num / den` in doubles, both cut to their leading 1,000 bits first when longer: a
+/// fraction of two integers beyond the double range (the exact witness of a part with
+/// coordinates near 2^1000) still has its value, within a relative 2^-990.
+fn ratio_value(num: &BigInt, den: &BigInt) -> f64 {
+    let bits = num.bits().max(den.bits());
+    let cut = bits.saturating_sub(1000);
+    let (n, d) = if cut > 0 { (num >> cut, den >> cut) } else { (num.clone(), den.clone()) };
+    n.to_f64().unwrap_or(f64::NAN) / d.to_f64().unwrap_or(f64::NAN)
+}
+
 impl ExactParam {
     pub fn from_f64(x: f64) -> Result<ExactParam, ParamError> {
         if !x.is_finite() {
@@ -53,7 +63,7 @@ impl ExactParam {
             return Err(ParamError::ZeroDenominator);
         }
         let (num, den) = if den.is_negative() { (-num, -den) } else { (num, den) };
-        let value = num.to_f64().unwrap_or(f64::NAN) / den.to_f64().unwrap_or(f64::NAN);
+        let value = ratio_value(&num, &den);
         if !value.is_finite() {
             return Err(ParamError::NonFinite);
         }
@@ -136,5 +146,33 @@ impl ExactParam {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression: a fraction of integers beyond the double range (the exact witness of a
+    /// part scaled by 2^1017) had the value inf/inf and was refused as non-finite.
+    #[test]
+    fn fractions_of_huge_integers_have_their_value() {
+        let big = BigInt::from(1) << 2100u32;
+        let cases: [(BigInt, BigInt, f64); 4] = [
+            (&big + 1, &big * 3, 1.0 / 3.0),
+            (&big * 2, &big * 7, 2.0 / 7.0),
+            (BigInt::from(5), big.clone(), 0.0),
+            (-(&big) * 3, &big * 4, -0.75),
+        ];
+        for (num, den, want) in cases {
+            let p = ExactParam::from_ratio(num.clone(), den.clone()).expect("finite");
+            let a = p.approx();
+            assert!((a.v - want).abs() <= 1e-15 * want.abs() + f64::MIN_POSITIVE, "{} vs {want}", a.v);
+            // The filter's interval holds the exact value: num / den - v within e.
+            let sign = |x: f64| Dyadic::from_bigint(num.clone()).sub(&Dyadic::from_bigint(den.clone()).mul(&Dyadic::from_f64(x))).sign();
+            assert_ne!(sign(a.v - a.e), Sign::Negative, "below the interval");
+            assert_ne!(sign(a.v + a.e), Sign::Positive, "above the interval");
+        }
+        assert_eq!(ExactParam::from_ratio(big.clone() << 2000u32, BigInt::from(3)), Err(ParamError::NonFinite));
     }
 }

@@ -1,0 +1,111 @@
+"""Hostile and extreme input through the real command line (issue 27): each case exits
+with status 2 and one line naming the problem, within a time bound, or, where the input is
+valid, answers instead of failing. Small generated inputs only.
+
+The classes covered so far: options that were ignored (``--count -o F``), exit 1
+("internal error") instead of 2 (numbers beyond Python's digit limit, feature indices
+beyond 64 bits, a full standard output), counts beyond 64 bits, and panics at extreme
+scales (the exact witness of a part scaled by 2^1017).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from test_cli_errors import assert_one_line_error, run_cli  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+BRACKET = str(ROOT / "examples" / "bracket.json")
+#: Seconds a refusal may take: the point is that hostile input is refused at once.
+QUICK = 30
+
+
+def timed_cli(*args: str) -> subprocess.CompletedProcess:
+    t0 = time.perf_counter()
+    proc = run_cli(*args)
+    assert time.perf_counter() - t0 < QUICK, args
+    return proc
+
+
+def scaled(tmp_path, k: int) -> str:
+    data = json.loads(Path(BRACKET).read_text())
+    path = tmp_path / f"bracket-2^{k}.json"
+    path.write_text(json.dumps({"type": "polygon",
+                                "vertices": [[x * 2.0 ** k, y * 2.0 ** k] for x, y in data["vertices"]]}))
+    return str(path)
+
+
+# -- options honoured -----------------------------------------------------------------
+
+@pytest.mark.parametrize("args", [["enumerate", BRACKET, "--count"],
+                                  ["enumerate", BRACKET, "--kind", "force", "--mu", "0.3", "--count"],
+                                  ["regions", BRACKET, "--epsilon", "4", "--count"]])
+def test_counts_go_to_the_output_file(tmp_path, args):
+    out = tmp_path / "counts.json"
+    proc = timed_cli(*args, "-o", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == "", proc.stdout
+    assert out.exists(), "-o was ignored"
+    printed = timed_cli(*args).stdout
+    assert out.read_text() == printed and json.loads(printed)
+    assert proc.stderr.strip() == f"wrote counts to {out}"
+
+
+def test_an_unwritable_count_file_is_one_line(tmp_path):
+    bad = str(tmp_path / "no-such-folder" / "counts.json")
+    assert_one_line_error(timed_cli("enumerate", BRACKET, "--count", "-o", bad), "cannot write", "counts.json")
+
+
+# -- exit 2, not an internal error ----------------------------------------------------
+
+@pytest.mark.parametrize("finger,pattern", [
+    (f"e{2 ** 63}:0.5", r"edge index 9223372036854775808 does not exist"),
+    (f"v{'9' * 30}", r"vertex index .* does not exist"),
+    ("e0:1/" + "1" * 5000, r"t has 5001 digits: at most 4300"),
+    ("e0:0." + "1" * 5000, r"t has 5001 digits: at most 4300"),
+])
+def test_numbers_too_large_for_an_index_or_too_long_to_read(finger, pattern):
+    line = assert_one_line_error(timed_cli("check", BRACKET, "-f", finger, "-f", "e1:0.5"), pattern)
+    assert len(line) < 300, "the message quotes the number, abridged"
+
+
+def test_a_friction_coefficient_of_many_digits():
+    assert_one_line_error(timed_cli("check", BRACKET, "-f", "e0:0.5", "--mu", "1/" + "3" * 5000),
+                          r"mu = .* has 5001 digits: at most 4300")
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full on this system")
+@pytest.mark.parametrize("args", [["info", BRACKET], ["enumerate", BRACKET, "--count"],
+                                  ["enumerate", BRACKET]])
+def test_a_full_standard_output_is_one_line(args):
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "immobilize.cli", *args], stdout=full,
+                              stderr=subprocess.PIPE, text=True, timeout=60)
+    assert_one_line_error(proc, r"cannot write|No space left")
+
+
+def test_a_top_beyond_64_bits_keeps_every_combination():
+    top = run_cli("enumerate", BRACKET, "--rank", "margin", "--top", str(2 ** 64), "--count")
+    every = run_cli("enumerate", BRACKET, "--rank", "margin", "--count")
+    assert top.returncode == 0 and every.returncode == 0, (top.stderr, every.stderr)
+    assert json.loads(top.stdout) == json.loads(every.stdout)
+
+
+# -- extreme scales -------------------------------------------------------------------
+
+def test_ranking_a_part_near_the_double_range_does_not_panic(tmp_path):
+    # The exact witness of a part scaled by 2^1017 is a fraction of integers beyond the
+    # double range; its value was inf/inf and the construction panicked ("finite").
+    proc = timed_cli("enumerate", scaled(tmp_path, 1017), "--rank", "margin", "--top", "1")
+    assert proc.returncode == 0, proc.stderr
+    assert "panicked" not in proc.stderr and "Traceback" not in proc.stderr
+    (record,) = [json.loads(line) for line in proc.stdout.splitlines()]
+    assert record["kind"] == "form" and record["fingers"] == len(record["features"])
