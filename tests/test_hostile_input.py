@@ -109,3 +109,38 @@ def test_ranking_a_part_near_the_double_range_does_not_panic(tmp_path):
     assert "panicked" not in proc.stderr and "Traceback" not in proc.stderr
     (record,) = [json.loads(line) for line in proc.stdout.splitlines()]
     assert record["kind"] == "form" and record["fingers"] == len(record["features"])
+
+
+# -- work a small input asks for: stated limits -----------------------------------------
+
+@pytest.mark.parametrize("epsilon", ["1e-7", "1e-9", "5e-324"])
+@pytest.mark.parametrize("mode", [["--count"], ["-o", "OUT"], []])
+def test_a_tiny_patch_length_is_refused_before_any_work(tmp_path, epsilon, mode):
+    # Regression: 1e-9 aborted on a 208 GB allocation, 5e-324 ran without end.
+    out = tmp_path / "regions.jsonl"
+    args = [str(out) if a == "OUT" else a for a in mode]
+    line = assert_one_line_error(timed_cli("regions", BRACKET, "--epsilon", epsilon, *args),
+                                 r"epsilon = .*patches.*at most 16777216 in all", "--max-patches")
+    assert len(line) < 300
+    assert not out.exists(), "a refused question leaves no file"
+
+
+def test_the_patch_limit_can_be_raised_and_lowered():
+    ok = timed_cli("regions", BRACKET, "--epsilon", "4", "--count", "--max-patches", "100000")
+    assert ok.returncode == 0 and json.loads(ok.stdout)["region"], ok.stderr
+    assert_one_line_error(timed_cli("regions", BRACKET, "--epsilon", "4", "--count", "--max-patches", "10"),
+                          "at most 10 in all")
+
+
+def test_the_patch_limit_in_python():
+    from immobilize import InvalidGraspError, Polygon
+
+    part = Polygon.from_file(BRACKET)
+    for call in (lambda: part.regions(1e-9), lambda: part.count_regions(1e-9),
+                 lambda: part.write_regions(None, epsilon=1e-9), lambda: part.regions(4.0, max_patches=10)):
+        with pytest.raises(InvalidGraspError) as err:
+            call()
+        assert err.value.kind == "too-many-patches", err.value
+    with pytest.raises(InvalidGraspError):
+        part.patch_grid(0, 1e-12)
+    assert len(part.regions(4.0, max_patches=10**6)) == len(part.regions(4.0))

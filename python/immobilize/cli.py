@@ -385,8 +385,11 @@ def _write_feature_counts(table, fmt: str, output: str | None) -> None:
                    "intervals (SVG or PNG by extension).")
 @click.option("--top", type=click.IntRange(min=1), default=6, show_default=True, metavar="K",
               help="How many grasps --plot draws.")
+@click.option("--max-patches", type=click.IntRange(min=1), default=2**24, show_default=True,
+              metavar="N", help="At most N patches on all edges together; a smaller "
+                                "--epsilon is refused before any work.")
 def regions(part: str, epsilon: float, fmt: str, output: str | None, count_only: bool,
-            max_fingers: int, picture: str | None, top: int) -> None:
+            max_fingers: int, picture: str | None, top: int, max_patches: int) -> None:
     """Every independent form-closure region made of edge patches (thesis chapter 7).
 
     A record is a minimal form-closure combination with one patch per edge finger such
@@ -399,12 +402,14 @@ def regions(part: str, epsilon: float, fmt: str, output: str | None, count_only:
     progress = _progress_bar() if sys.stderr.isatty() else None
     with _writing(progress):
         if count_only:
-            counts = polygon.count_regions(epsilon, max_fingers=max_fingers, progress=progress)
+            counts = polygon.count_regions(epsilon, max_fingers=max_fingers, progress=progress,
+                                           max_patches=max_patches)
             _write_text(json.dumps(counts) + "\n", output, "counts")
         else:
             sys.stdout.flush()
             n = polygon.write_regions(output, epsilon=epsilon, format=fmt,
-                                      max_fingers=max_fingers, progress=progress)
+                                      max_fingers=max_fingers, progress=progress,
+                                      max_patches=max_patches)
             if output is not None:
                 click.echo(f"wrote {n} records to {output}", err=True)
     if picture is not None:

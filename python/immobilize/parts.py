@@ -13,6 +13,7 @@ arguments, calls the core in one line and converts the result back.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 from fractions import Fraction
@@ -26,8 +27,8 @@ from immobilize.errors import InvalidGraspError, InvalidPartError, core_errors
 from immobilize.part import (GRASP_DTYPE, RANKED_DTYPE, SECOND_ORDER_DTYPE, VIA_NAMES, Part,
                              _as_fingers, _feature_items, _fingers_from_core, _max_fingers)
 
-__all__ = ["Polygon", "GRASP_DTYPE", "RANKED_DTYPE", "REGION_DTYPE", "SECOND_ORDER_DTYPE",
-           "VIA_NAMES"]
+__all__ = ["Polygon", "GRASP_DTYPE", "MAX_PATCHES", "RANKED_DTYPE", "REGION_DTYPE",
+           "SECOND_ORDER_DTYPE", "VIA_NAMES"]
 
 
 class Polygon(Part):
@@ -342,7 +343,8 @@ class Polygon(Part):
         except ValueError as e:
             raise InvalidGraspError(str(e), kind="bad-epsilon") from None
 
-    def regions(self, epsilon: float, *, max_fingers: int = 4) -> np.ndarray:
+    def regions(self, epsilon: float, *, max_fingers: int = 4,
+                max_patches: int | None = None) -> np.ndarray:
         """Every independent form-closure region made of edge patches of length
         ``epsilon`` (thesis chapter 7).
 
@@ -353,6 +355,10 @@ class Polygon(Part):
         holds the part, decided exactly. This covers the thesis' patch quadruples,
         (concave vertex, two patches) and (two concave vertices, patch), and every other
         minimal combination type.
+
+        ``max_patches`` bounds the patches of all edges together (default
+        :data:`MAX_PATCHES`, 2^24): an ``epsilon`` that would cut more raises
+        :class:`InvalidGraspError` (``kind="too-many-patches"``) before any work.
 
         Returns
         -------
@@ -369,31 +375,33 @@ class Polygon(Part):
         18
         """
         eps = _epsilon(epsilon)
-        with core_errors():
-            raw = self._core.patches(eps, _max_fingers(max_fingers))
+        with core_errors(), _patch_limit():
+            raw = self._core.patches(eps, _max_fingers(max_fingers), _max_patches(max_patches))
         out = np.zeros(len(raw["fingers"]), dtype=REGION_DTYPE)
         for name in REGION_DTYPE.names:
             out[name] = raw[name]
         return out
 
-    def count_regions(self, epsilon: float, *, max_fingers: int = 4, progress=None) -> dict:
+    def count_regions(self, epsilon: float, *, max_fingers: int = 4, progress=None,
+                      max_patches: int | None = None) -> dict:
         """Number of :meth:`regions` rows per combination type, counted without
         listing them: ``{"region": {"4e": 120, "1v+2e": 8, ...}}``."""
         eps = _epsilon(epsilon)
-        with core_errors():
-            return {"region": dict(self._core.patch_counts(eps, _max_fingers(max_fingers),
-                                                                  progress))}
+        with core_errors(), _patch_limit():
+            return {"region": dict(self._core.patch_counts(eps, _max_fingers(max_fingers), progress,
+                                                           _max_patches(max_patches)))}
 
     def write_regions(self, path=None, *, epsilon: float, format: str = "jsonl",
-                      max_fingers: int = 4, progress=None) -> int:
+                      max_fingers: int = 4, progress=None, max_patches: int | None = None) -> int:
         """Stream :meth:`regions` as records (docs/formats.md, region records) to a file
         or standard output; returns the number of records."""
         eps = _epsilon(epsilon)
         if format not in ("jsonl", "csv"):
             raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
         target = None if path is None else os.fspath(path)
-        return self._core.write_patches(target, eps, format, _max_fingers(max_fingers),
-                                              progress)
+        with _patch_limit():
+            return self._core.write_patches(target, eps, format, _max_fingers(max_fingers),
+                                            progress, _max_patches(max_patches))
 
     @staticmethod
     def feature_names(row) -> list[str]:
@@ -440,6 +448,31 @@ class Polygon(Part):
 REGION_DTYPE = np.dtype([("features", np.int64, (4,)), ("is_vertex", np.bool_, (4,)),
                          ("patch", np.int64, (4,)), ("t_min", np.float64, (4,)),
                          ("t_max", np.float64, (4,)), ("fingers", np.uint8)])
+
+#: The default bound on the patches of all edges together (:meth:`Polygon.regions`).
+MAX_PATCHES = 2**24
+
+
+def _max_patches(m) -> int:
+    if m is None:
+        return MAX_PATCHES
+    if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 1 <= m < 2**64:
+        raise InvalidGraspError(f"max_patches = {m!r}: expected an integer from 1 to 2^64 - 1",
+                                kind="bad-max-patches")
+    return int(m)
+
+
+@contextlib.contextmanager
+def _patch_limit():
+    """The core's refusal of an epsilon that cuts too many patches, as an
+    :class:`InvalidGraspError` (a bad option, not a bug)."""
+    try:
+        yield
+    except ValueError as exc:
+        if "patches" in str(exc) and "at most" in str(exc):
+            raise InvalidGraspError(str(exc), kind="too-many-patches") from None
+        raise
+
 
 def _epsilon(epsilon) -> float:
     try:

@@ -280,25 +280,27 @@ impl Polygon {
     }
 
     /// Every holding patch combination for patch length `epsilon` as flat arrays.
-    #[pyo3(signature = (epsilon, max_fingers=4))]
-    fn patches<'py>(&self, py: Python<'py>, epsilon: f64, max_fingers: usize) -> PyResult<Bound<'py, PyDict>> {
-        questions::patches(py, &self.inner, PatchQuery { epsilon, max_fingers })
+    #[pyo3(signature = (epsilon, max_fingers=4, max_patches=PatchQuery::MAX_PATCHES))]
+    fn patches<'py>(&self, py: Python<'py>, epsilon: f64, max_fingers: usize, max_patches: u64) -> PyResult<Bound<'py, PyDict>> {
+        questions::patches(py, &self.inner, PatchQuery { epsilon, max_fingers, max_patches })
     }
 
     /// Counts of holding patch combinations per combination type.
-    #[pyo3(signature = (epsilon, max_fingers=4, progress=None))]
+    #[pyo3(signature = (epsilon, max_fingers=4, progress=None, max_patches=PatchQuery::MAX_PATCHES))]
     fn patch_counts<'py>(
         &self,
         py: Python<'py>,
         epsilon: f64,
         max_fingers: usize,
         progress: Option<Py<PyAny>>,
+        max_patches: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        questions::patch_counts(py, &self.inner, PatchQuery { epsilon, max_fingers }, progress)
+        questions::patch_counts(py, &self.inner, PatchQuery { epsilon, max_fingers, max_patches }, progress)
     }
 
     /// Streams holding patch combinations to `path` (standard output when None).
-    #[pyo3(signature = (path, epsilon, format="jsonl", max_fingers=4, progress=None))]
+    #[pyo3(signature = (path, epsilon, format="jsonl", max_fingers=4, progress=None, max_patches=PatchQuery::MAX_PATCHES))]
+    #[allow(clippy::too_many_arguments)]
     fn write_patches(
         &self,
         py: Python<'_>,
@@ -307,8 +309,9 @@ impl Polygon {
         format: &str,
         max_fingers: usize,
         progress: Option<Py<PyAny>>,
+        max_patches: u64,
     ) -> PyResult<u64> {
-        questions::write_patches(py, &self.inner, PatchQuery { epsilon, max_fingers }, path, format, progress)
+        questions::write_patches(py, &self.inner, PatchQuery { epsilon, max_fingers, max_patches }, path, format, progress)
     }
 
     #[pyo3(signature = (fingers, mu=None))]

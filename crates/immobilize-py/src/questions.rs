@@ -30,7 +30,12 @@ fn report(progress: &Option<Py<PyAny>>, done: u64, total: u64) -> bool {
     })
 }
 
-fn interrupted(_: std::io::Error) -> PyErr {
+/// An error of a count: a question refused before any work (an epsilon that cuts too many
+/// patches) as `ValueError`, anything else is the interruption that stopped it.
+fn interrupted(e: std::io::Error) -> PyErr {
+    if e.kind() == std::io::ErrorKind::InvalidInput {
+        return PyValueError::new_err(e.to_string());
+    }
     PyKeyboardInterrupt::new_err("interrupted")
 }
 
@@ -166,6 +171,7 @@ fn written(result: std::io::Result<u64>) -> PyResult<u64> {
     match result {
         Ok(n) => Ok(n),
         Err(e) if e.kind() == std::io::ErrorKind::Interrupted => Err(PyKeyboardInterrupt::new_err("interrupted")),
+        Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => Err(PyValueError::new_err(e.to_string())),
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
             Err(pyo3::exceptions::PyBrokenPipeError::new_err(e.to_string()))
         }
@@ -247,7 +253,7 @@ pub fn region_holds<P: Regions<Feature = Feature>>(
 
 /// Every holding patch combination as numpy columns.
 pub fn patches<'py, P: Regions>(py: Python<'py>, part: &P, q: PatchQuery) -> PyResult<Bound<'py, PyDict>> {
-    q.validate().map_err(|e| query_error(py, &e))?;
+    part.validate_patches(&q).map_err(|e| query_error(py, &e))?;
     let mut rows: Vec<PatchRegion> = Vec::new();
     py.detach(|| {
         in_fork_safe_pool(|| {
@@ -272,7 +278,7 @@ pub fn patch_counts<'py, P: Regions>(
     q: PatchQuery,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    q.validate().map_err(|e| query_error(py, &e))?;
+    part.validate_patches(&q).map_err(|e| query_error(py, &e))?;
     counted(py, progress, |p| part.patch_counts(&q, p))
 }
 
@@ -286,7 +292,8 @@ pub fn write_patches<P: Regions>(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<u64> {
     use std::io::Write;
-    q.validate().map_err(|e| query_error(py, &e))?;
+    // Refused before the file is made: no empty file for a question never answered.
+    part.validate_patches(&q).map_err(|e| query_error(py, &e))?;
     let fmt = record_format(format)?;
     let mut sink = open_sink(path.as_deref(), false)?;
     let shape = PatchShape::new(fmt, q.epsilon);

@@ -227,16 +227,21 @@ pub type FeatureCounts = BTreeMap<String, Vec<u64>>;
 
 /// A question about independent patch regions (thesis chapter 7): every edge cut into
 /// closed patches of length `epsilon` (the part's length unit), combinations of at most
-/// `max_fingers` fingers.
+/// `max_fingers` fingers, at most `max_patches` patches on all edges together (a small
+/// `epsilon` asks for work and memory in proportion: the bound says so before any).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PatchQuery {
     pub epsilon: f64,
     pub max_fingers: usize,
+    pub max_patches: u64,
 }
 
 impl PatchQuery {
+    /// The default bound on the patches of all edges together: 2^24 (a grid of 128 MiB).
+    pub const MAX_PATCHES: u64 = 1 << 24;
+
     pub fn new(epsilon: f64) -> PatchQuery {
-        PatchQuery { epsilon, max_fingers: 4 }
+        PatchQuery { epsilon, max_fingers: 4, max_patches: Self::MAX_PATCHES }
     }
 
     /// `epsilon` finite and positive, 2 to 4 fingers.

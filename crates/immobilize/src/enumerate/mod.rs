@@ -101,6 +101,12 @@ pub trait Regions: Part {
     /// The patch ends `t_0 = 0 < t_1 < ...` of a feature for patch length `epsilon`.
     fn patch_grid(&self, feature: Self::Feature, epsilon: f64) -> Result<Vec<f64>, QueryError>;
 
+    /// Whether `q` can be answered within its bounds (its patches, say), checked before
+    /// any work: [`Regions::patches`] and [`Regions::patch_counts`] refuse it otherwise.
+    fn validate_patches(&self, q: &PatchQuery) -> Result<(), QueryError> {
+        q.validate()
+    }
+
     /// Every holding patch combination, in order, a batch at a time; returns how many.
     fn patches(
         &self,

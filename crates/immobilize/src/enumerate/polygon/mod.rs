@@ -216,10 +216,18 @@ impl Regions for Polygon {
     fn patch_grid(&self, feature: Feature, epsilon: f64) -> Result<Vec<f64>, QueryError> {
         check_epsilon(epsilon)?;
         match feature {
-            Feature::Edge(e) if e < self.len() => Ok(regions::patches::patch_grid(self, e, epsilon)),
+            Feature::Edge(e) if e < self.len() => {
+                regions::patches::check_patches(self, &[e], epsilon, PatchQuery::MAX_PATCHES)?;
+                Ok(regions::patches::patch_grid(self, e, epsilon))
+            }
             Feature::Edge(e) => Err(QueryError::Invalid(format!("edge e{e}: the part has {} edges", self.len()))),
             Feature::Vertex(v) => Err(QueryError::Invalid(format!("v{v}: patches are cut on edges"))),
         }
+    }
+
+    fn validate_patches(&self, q: &PatchQuery) -> Result<(), QueryError> {
+        q.validate()?;
+        regions::patches::check_patches(self, &(0..self.len()).collect::<Vec<_>>(), q.epsilon, q.max_patches)
     }
 
     fn patches(
@@ -228,12 +236,12 @@ impl Regions for Polygon {
         emit: &mut dyn FnMut(&[PatchRegion]) -> io::Result<()>,
         progress: Progress<'_>,
     ) -> io::Result<u64> {
-        q.validate()?;
+        self.validate_patches(q)?;
         regions::patches::patch_regions(self, *q, false, emit, |_, _| {}, progress)
     }
 
     fn patch_counts(&self, q: &PatchQuery, progress: Progress<'_>) -> io::Result<Counts> {
-        q.validate()?;
+        self.validate_patches(q)?;
         let mut counts = Counts::new();
         regions::patches::patch_regions(
             self,

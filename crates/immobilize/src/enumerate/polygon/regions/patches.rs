@@ -13,7 +13,23 @@ use crate::enumerate::polygon::form::{self, FormOptions};
 use crate::grasp::{combination_type, Interval, PatchRegion};
 use crate::kernel::{Approx, Sign};
 use crate::part::{Feature, Polygon};
-use crate::query::PatchQuery;
+use crate::query::{PatchQuery, QueryError};
+
+/// Whether the patches of `edges` for patch length `eps` stay within `max` in all: an error
+/// naming the longest edge's count and the bound otherwise, before any grid is built.
+pub(crate) fn check_patches(part: &Polygon, edges: &[usize], eps: f64, max: u64) -> Result<(), QueryError> {
+    let per = |e: usize| (patch_length(part, e) / eps).floor();
+    let total: f64 = edges.iter().map(|&e| per(e)).sum();
+    if total <= max as f64 {
+        return Ok(());
+    }
+    let worst = edges.iter().copied().max_by(|&a, &b| per(a).total_cmp(&per(b))).expect("an edge");
+    Err(QueryError::Invalid(format!(
+        "epsilon = {eps:e}: {total:.3e} patches (e{worst} alone {:.3e}); at most {max} in all: a larger epsilon, \
+         or a larger max_patches (--max-patches)",
+        per(worst)
+    )))
+}
 
 /// The patch grid of edge `e` for patch length `eps`: `t_0 = 0 < t_1 < ... < t_K <= 1`
 /// (see the module docs). Empty when the edge is shorter than `eps`.
