@@ -144,3 +144,29 @@ def test_the_patch_limit_in_python():
     with pytest.raises(InvalidGraspError):
         part.patch_grid(0, 1e-12)
     assert len(part.regions(4.0, max_patches=10**6)) == len(part.regions(4.0))
+
+
+# -- smaller ones -----------------------------------------------------------------------
+
+def test_complex_vertices_are_refused_not_truncated():
+    import numpy as np
+
+    from immobilize import InvalidPartError, Polygon
+
+    with pytest.raises(InvalidPartError, match="complex"):
+        Polygon(np.array([[0, 0], [3, 0], [0, 3]]) + 1j)
+    with pytest.raises(InvalidPartError, match="complex"):
+        Polygon([[0, 0], [3, 0], [0, 3 + 0j]])
+
+
+def test_units_with_control_characters_are_refused(tmp_path):
+    # `info` echoes the unit to the terminal: an escape sequence there is an attack.
+    path = tmp_path / "part.json"
+    path.write_text(json.dumps({"vertices": [[0, 0], [3, 0], [0, 3]], "units": "mm\x1b[31mRED"}))
+    assert_one_line_error(timed_cli("info", str(path)), r'"units": expected a short unit name')
+
+
+def test_a_negative_svg_rect_is_not_a_part(tmp_path):
+    path = tmp_path / "neg.svg"
+    path.write_text('<svg xmlns="http://www.w3.org/2000/svg"><rect width="-5" height="3"/></svg>')
+    assert_one_line_error(timed_cli("info", str(path)), r"width = -5 is negative")

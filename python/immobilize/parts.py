@@ -488,6 +488,13 @@ def _epsilon(epsilon) -> float:
 
 def _as_vertex_array(vertices) -> np.ndarray:
     try:
+        complex_input = np.iscomplexobj(np.asarray(vertices))
+    except (TypeError, ValueError, OverflowError):
+        complex_input = False  # ragged or not numbers: the conversion below says so
+    if complex_input:
+        # float64 would drop the imaginary parts with only a warning.
+        raise InvalidPartError("vertices: expected real numbers, got complex ones", kind="bad-shape")
+    try:
         array = np.asarray(vertices, dtype=np.float64)
     except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidPartError(

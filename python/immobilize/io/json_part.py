@@ -135,6 +135,9 @@ def vertices_from_json(data: Any) -> tuple[list[list[float]], str | None]:
         units = data.get("units")
         if units is not None and not isinstance(units, str):
             raise _Structure(f"\"units\": expected a string such as \"mm\", got {_show(units)}")
+        if units is not None and (not units.isprintable() or len(units) > 32):
+            # It is echoed to terminals: no control characters, no essays.
+            raise _Structure(f"\"units\": expected a short unit name such as \"mm\", got {_show(units)}")
         return _pairs(data["vertices"], '"vertices"', ""), units
     if isinstance(data, list):
         if data and isinstance(data[0], list) and data[0] and isinstance(data[0][0], list):

@@ -228,6 +228,16 @@ def _check_points(element, label: str) -> None:
         raise OutlineError(f"{label}: points has an odd number of coordinates ({len(numbers)})")
 
 
+def _check_rect(element, label: str) -> None:
+    # SVG: "A negative value for width or height is an error"; a viewer draws nothing,
+    # svgelements would draw the mirrored rectangle.
+    for attr in ("width", "height"):
+        text = str(element.values.get(attr, "") or "").strip()
+        if text.startswith("-"):
+            raise OutlineError(f"{label}: {attr} = {text} is negative (an error in SVG; "
+                               "nothing is drawn)")
+
+
 def _pieces(document, se, sx: float, sy: float, units: str | None,
             flatten: float | None) -> list[Piece]:
     counts: dict[str, int] = {}
@@ -240,6 +250,8 @@ def _pieces(document, se, sx: float, sy: float, units: str | None,
             _check_path_data(se, element, label)
         elif isinstance(element, (se.Polygon, se.Polyline)):
             _check_points(element, label)
+        elif isinstance(element, se.Rect):
+            _check_rect(element, label)
         m = element.transform
         a, b, c, d, e, f = (float(m.a), float(m.b), float(m.c), float(m.d), float(m.e), float(m.f))
 
