@@ -9,3 +9,4 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 .venv/bin/python benchmarks/regions.py
 .venv/bin/python benchmarks/feature_stats.py
 .venv/bin/python benchmarks/rect_three_fingers.py
+.venv/bin/python benchmarks/validation.py

@@ -170,3 +170,21 @@ def test_a_negative_svg_rect_is_not_a_part(tmp_path):
     path = tmp_path / "neg.svg"
     path.write_text('<svg xmlns="http://www.w3.org/2000/svg"><rect width="-5" height="3"/></svg>')
     assert_one_line_error(timed_cli("info", str(path)), r"width = -5 is negative")
+
+
+# -- validation in n log n ------------------------------------------------------------
+
+def test_a_large_star_validates_quickly():
+    # The pairwise simplicity check took 27 s on this part (100,000 zigzag edges, many
+    # over any vertical line); the sweep takes about half a second.
+    import numpy as np
+
+    from immobilize import Polygon
+
+    rng = np.random.default_rng(1)
+    a = np.sort(rng.uniform(0.0, 2.0 * np.pi, 200_000))
+    r = rng.uniform(1.0, 3.0, 200_000)
+    t0 = time.perf_counter()
+    part = Polygon(np.c_[r * np.cos(a), r * np.sin(a)])
+    assert time.perf_counter() - t0 < QUICK
+    assert part.n == 200_000

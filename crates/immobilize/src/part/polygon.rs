@@ -293,9 +293,153 @@ fn approx_meeting_point(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> [
 }
 
 /// Exact simplicity test: non-adjacent edges share no point, adjacent edges share only
-/// their common vertex. Edges are swept in order of their left end so that only pairs
-/// with overlapping x-ranges are tested.
+/// their common vertex. A Shamos-Hoey sweep decides it in O(n log n): the edges that
+/// cross a vertical line keep their order from their start to their end unless two of
+/// them meet, and two that meet first are neighbours in that order just before, so only
+/// neighbours are ever tested ([`sweep_meets`]). When some pair meets, the error names the
+/// first pair in index order, as the pairwise sweep of [`check_simple_pairs`] finds it, on
+/// parts small enough for it (on larger ones, the pair the sweep met).
 fn check_simple(v: &[[f64; 2]]) -> Result<(), PolygonError> {
+    let n = v.len();
+    // Adjacent edges overlap beyond their vertex only by turning back along each other.
+    let mut first_bad: Option<(usize, usize)> = None;
+    for i in 0..n {
+        let (p, q, r) = (v[i], v[(i + 1) % n], v[(i + 2) % n]);
+        if adjacent_overlap(p, q, r) {
+            let pair = if i + 1 == n { (0, n - 1) } else { (i, i + 1) };
+            first_bad = Some(first_bad.map_or(pair, |b| b.min(pair)));
+        }
+    }
+    let met = if first_bad.is_some() { first_bad } else { sweep_meets(v) };
+    let Some(met) = met else { return Ok(()) };
+    if n <= SMALL_SIMPLICITY {
+        return check_simple_pairs(v);
+    }
+    let (first, second) = met;
+    let edge = |i: usize| (v[i], v[(i + 1) % n]);
+    let ((a, b), (c, d)) = (edge(first), edge(second));
+    Err(PolygonError::SelfIntersection { first, second, at: approx_meeting_point(a, b, c, d) })
+}
+
+/// Up to this many vertices the error of a non-simple polygon names the first meeting pair
+/// in index order (found pairwise, quadratic at worst); beyond, the pair the sweep met.
+const SMALL_SIMPLICITY: usize = 20_000;
+
+/// An edge as the sweep sees it: its ends in lexicographic (x, then y) order.
+#[derive(Clone, Copy, Debug)]
+struct SweepEdge {
+    lo: [f64; 2],
+    hi: [f64; 2],
+    id: usize,
+}
+
+fn lex(p: [f64; 2], q: [f64; 2]) -> std::cmp::Ordering {
+    p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1]))
+}
+
+impl PartialEq for SweepEdge {
+    fn eq(&self, o: &Self) -> bool {
+        self.id == o.id
+    }
+}
+
+impl Eq for SweepEdge {}
+
+impl PartialOrd for SweepEdge {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl Ord for SweepEdge {
+    /// Below or above along the sweep line (a vertical line tilted infinitesimally, so
+    /// that vertical edges sweep from their lower end): at the later of the two lower
+    /// ends, where both edges are present. Exact; consistent for edges that do not meet,
+    /// which is all the sweep needs (it stops at the first meeting).
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        use std::cmp::Ordering;
+        if self.id == o.id {
+            return Ordering::Equal;
+        }
+        let (a, b, flip) = if lex(self.lo, o.lo) != Ordering::Greater { (self, o, false) } else { (o, self, true) };
+        let mut s = orient2d(a.lo, a.hi, b.lo);
+        if s.is_zero() {
+            // b starts on a's line (at a's end, say): by where b goes.
+            s = orient2d(a.lo, a.hi, b.hi);
+        }
+        let ord = match s {
+            Sign::Positive => Ordering::Less,
+            Sign::Negative => Ordering::Greater,
+            Sign::Zero => a.id.cmp(&b.id),
+        };
+        if flip {
+            ord.reverse()
+        } else {
+            ord
+        }
+    }
+}
+
+/// A pair of edges that meet where they must not (non-adjacent edges sharing a point),
+/// found by the Shamos-Hoey sweep, or `None` when the polygon is simple. Adjacent edges
+/// are known not to overlap (tested before); vertices are distinct.
+fn sweep_meets(v: &[[f64; 2]]) -> Option<(usize, usize)> {
+    use std::collections::BTreeSet;
+    use std::ops::Bound::{Excluded, Unbounded};
+    let n = v.len();
+    let edges: Vec<SweepEdge> = (0..n)
+        .map(|i| {
+            let (p, q) = (v[i], v[(i + 1) % n]);
+            if lex(p, q) == std::cmp::Ordering::Less {
+                SweepEdge { lo: p, hi: q, id: i }
+            } else {
+                SweepEdge { lo: q, hi: p, id: i }
+            }
+        })
+        .collect();
+    // Events: (point, 0 = an edge ends, 1 = an edge starts, edge); at one point the edges
+    // that end leave before the ones that start come in.
+    let mut events: Vec<([f64; 2], u8, usize)> = Vec::with_capacity(2 * n);
+    for e in &edges {
+        events.push((e.lo, 1, e.id));
+        events.push((e.hi, 0, e.id));
+    }
+    events.sort_by(|a, b| lex(a.0, b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let adjacent = |i: usize, j: usize| (i + 1) % n == j || (j + 1) % n == i;
+    let meet = |a: &SweepEdge, b: &SweepEdge| -> Option<(usize, usize)> {
+        let bad = !adjacent(a.id, b.id) && segments_intersect(a.lo, a.hi, b.lo, b.hi);
+        bad.then(|| (a.id.min(b.id), a.id.max(b.id)))
+    };
+    let mut line: BTreeSet<SweepEdge> = BTreeSet::new();
+    for &(_, kind, id) in &events {
+        let e = edges[id];
+        if kind == 1 {
+            let below = line.range(..e).next_back().copied();
+            let above = line.range((Excluded(e), Unbounded)).next().copied();
+            for x in below.iter().chain(above.iter()) {
+                if let Some(m) = meet(&e, x) {
+                    return Some(m);
+                }
+            }
+            line.insert(e);
+        } else {
+            let below = line.range(..e).next_back().copied();
+            let above = line.range((Excluded(e), Unbounded)).next().copied();
+            line.remove(&e);
+            if let (Some(a), Some(b)) = (below, above) {
+                if let Some(m) = meet(&a, &b) {
+                    return Some(m);
+                }
+            }
+        }
+    }
+    None
+}
+
+/// The simplicity test pair by pair, for the error's first pair in index order: edges
+/// swept in order of their left end so that only pairs with overlapping x-ranges are
+/// tested (quadratic when many edges overlap in x and y).
+fn check_simple_pairs(v: &[[f64; 2]]) -> Result<(), PolygonError> {
     let n = v.len();
     let edge = |i: usize| (v[i], v[(i + 1) % n]);
     let mut order: Vec<usize> = (0..n).collect();
@@ -366,6 +510,78 @@ fn signed_area_sign(v: &[[f64; 2]]) -> Sign {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The sweep against the pairwise test, on polygons of every kind of degeneracy:
+    /// random vertex orders on small integer grids (collinear runs, T-junctions, touching
+    /// and overlapping edges, vertical edges), random stars (simple) and their perturbed
+    /// copies (a vertex moved across other edges).
+    #[test]
+    fn the_sweep_decides_as_the_pairwise_test() {
+        use rand::{seq::SliceRandom, Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(20261222);
+        let (mut simple, mut not_simple) = (0, 0);
+        for case in 0..6000 {
+            let n = rng.gen_range(3..14);
+            let v: Vec<[f64; 2]> = if case % 3 == 0 {
+                let mut a: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
+                a.sort_by(f64::total_cmp);
+                let mut pts: Vec<[f64; 2]> =
+                    a.iter().map(|&t| { let r = rng.gen_range(1.0..3.0); [r * t.cos(), r * t.sin()] }).collect();
+                if case % 2 == 0 {
+                    let k = rng.gen_range(0..n);
+                    pts[k] = [rng.gen_range(-3.0..3.0), rng.gen_range(-3.0..3.0)];
+                }
+                pts
+            } else {
+                let side = if case % 3 == 1 { 3 } else { 5 };
+                let mut cells: Vec<[f64; 2]> =
+                    (0..side).flat_map(|x| (0..side).map(move |y| [x as f64, y as f64])).collect();
+                cells.shuffle(&mut rng);
+                cells.truncate(n.min(cells.len()));
+                cells
+            };
+            if v.len() < 3 || (0..v.len()).any(|i| v[i] == v[(i + 1) % v.len()]) || check_repeated(&v).is_err() {
+                continue;
+            }
+            let pairwise = check_simple_pairs(&v).is_ok();
+            let m = v.len();
+            let turns_back = (0..m).any(|i| adjacent_overlap(v[i], v[(i + 1) % m], v[(i + 2) % m]));
+            assert_eq!(turns_back || sweep_meets(&v).is_some(), !pairwise, "case {case}: {v:?}");
+            assert_eq!(check_simple(&v).is_ok(), pairwise, "case {case}: {v:?}");
+            if pairwise {
+                simple += 1;
+            } else {
+                not_simple += 1;
+                // Small parts name the same first pair as before.
+                assert_eq!(check_simple(&v), check_simple_pairs(&v), "case {case}");
+            }
+        }
+        assert!(simple > 1000 && not_simple > 1000, "{simple} simple, {not_simple} not");
+    }
+
+    /// On parts beyond the pairwise search's size the sweep names a pair that does meet.
+    #[test]
+    fn a_large_non_simple_part_names_a_meeting_pair() {
+        let n = SMALL_SIMPLICITY + 1000;
+        let mut v: Vec<[f64; 2]> = (0..n)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / n as f64;
+                let r = if i % 2 == 0 { 2.0 } else { 1.0 };
+                [r * t.cos(), r * t.sin()]
+            })
+            .collect();
+        assert!(check_simple(&v).is_ok());
+        v[n / 2] = [0.0, 0.0]; // into the middle, across the other spikes' base
+        v[n / 3] = [-v[n / 3][0], -v[n / 3][1]];
+        match check_simple(&v) {
+            Err(PolygonError::SelfIntersection { first, second, .. }) => {
+                let e = |i: usize| (v[i], v[(i + 1) % n]);
+                let ((a, b), (c, d)) = (e(first), e(second));
+                assert!(segments_intersect(a, b, c, d), "{first} {second}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 
     fn l_shape() -> Vec<[f64; 2]> {
         vec![[0.0, 0.0], [3.0, 0.0], [3.0, 1.0], [1.0, 1.0], [1.0, 3.0], [0.0, 3.0]]
