@@ -188,3 +188,87 @@ def test_a_large_star_validates_quickly():
     part = Polygon(np.c_[r * np.cos(a), r * np.sin(a)])
     assert time.perf_counter() - t0 < QUICK
     assert part.n == 200_000
+
+
+# -- interruptions and write errors -----------------------------------------------------
+
+def _comb_file(tmp_path, teeth: int = 400) -> str:
+    w = 2 * teeth - 1
+    v = [(0, 0), (w, 0), (w, 3)]
+    for k in range(teeth - 1):
+        x = w - 2 * k - 1
+        v += [(x, 3), (x, 1), (x - 1, 1), (x - 1, 3)]
+    v.append((0, 3))
+    path = tmp_path / f"comb{teeth}.json"
+    path.write_text(json.dumps({"vertices": v}))
+    return str(path)
+
+
+def _star_file(tmp_path, n: int = 300) -> str:
+    """A random star (benchmarks/parts.py): counting its form closure takes seconds."""
+    import numpy as np
+
+    rng = np.random.default_rng(1)
+    a = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
+    r = rng.uniform(1.0, 3.0, n)
+    path = tmp_path / f"star{n}.json"
+    path.write_text(json.dumps({"vertices": np.c_[r * np.cos(a), r * np.sin(a)].tolist()}))
+    return str(path)
+
+
+def _stopped(args, sig, tmp_path, wait=1.5):
+    """(process, seconds from the signal to the exit, files left in tmp_path)."""
+    import signal
+
+    before = set(tmp_path.iterdir())
+    p = subprocess.Popen([sys.executable, "-m", "immobilize.cli", *args], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(wait)
+    assert p.poll() is None, "finished before the signal: the case is too small"
+    t0 = time.perf_counter()
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    p.stderr_text = err
+    return p, time.perf_counter() - t0, set(tmp_path.iterdir()) - before
+
+
+@pytest.mark.parametrize("signame,status,word", [("SIGINT", 130, "interrupted"), ("SIGTERM", 143, "terminated")])
+@pytest.mark.parametrize("what", ["records", "all kinds", "regions", "region count", "count"])
+def test_a_signal_stops_within_a_second_and_leaves_no_partial_file(tmp_path, signame, status, word, what):
+    # Regression: Ctrl-C stopped 5.6 s later (or never: 88 s for regions, minutes for a
+    # region count) and left a partial file; SIGTERM left it silently.
+    import signal
+
+    out = tmp_path / "out.jsonl"
+    comb = _comb_file(tmp_path)
+    star = _star_file(tmp_path)
+    args = {"records": ["enumerate", comb, "-o", str(out)],
+            "all kinds": ["enumerate", comb, "--kind", "all", "--mu", "0.3", "-o", str(out)],
+            "regions": ["regions", BRACKET, "--epsilon", "0.5", "-o", str(out)],
+            "region count": ["regions", BRACKET, "--epsilon", "0.1", "--count"],
+            "count": ["enumerate", star, "--count"]}[what]
+    p, seconds, left = _stopped(args, getattr(signal, signame), tmp_path)
+    assert p.returncode == status, (p.returncode, p.stderr_text)
+    assert p.stderr_text.strip().endswith(word) or word in p.stderr_text, p.stderr_text
+    assert len(p.stderr_text.strip().splitlines()) == 1, p.stderr_text
+    assert seconds < 5, f"stopped {seconds:.1f} s after the signal"
+    assert not left - {Path(comb), Path(star)}, f"left behind: {left}"
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full on this system")
+@pytest.mark.parametrize("args", [["enumerate", BRACKET, "-o", "/dev/full"],
+                                  ["regions", BRACKET, "--epsilon", "4", "-o", "/dev/full"]])
+def test_a_full_disk_names_the_file(args):
+    assert_one_line_error(timed_cli(*args), r"/dev/full: cannot write: No space left")
+
+
+def test_a_failed_write_keeps_the_old_file(tmp_path):
+    # The new records go to a temporary name; the old file is replaced only when complete.
+    out = tmp_path / "grasps.jsonl"
+    out.write_text("old\n")
+    proc = run_cli("enumerate", BRACKET, "--kind", "force", "--mu", "-1", "-o", str(out))
+    assert proc.returncode == 2 and out.read_text() == "old\n"
+    ok = run_cli("enumerate", BRACKET, "-o", str(out))
+    assert ok.returncode == 0 and out.read_text().count("\n") == 123
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["grasps.jsonl"]

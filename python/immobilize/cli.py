@@ -19,7 +19,9 @@ import contextlib
 import json
 import math
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 
 import click
@@ -35,6 +37,16 @@ __all__ = ["cli", "main"]
 EXIT_BAD_INPUT = 2
 EXIT_BUG = 1
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+_TERMINATED = False
+
+
+def _on_sigterm(signum, frame):
+    # SIGTERM stops a run as Ctrl-C does (the engine asks for signals between chunks), so
+    # that the partial output is removed; the exit status says which.
+    global _TERMINATED
+    _TERMINATED = True
+    raise KeyboardInterrupt
 
 _PART = click.argument("part", metavar="PART")
 _FINGERS = click.option(
@@ -336,11 +348,11 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
         raise click.UsageError("--kind all writes JSONL only (the CSV columns differ per kind)")
     sys.stdout.flush()
     written = 0
-    with _writing(progress):
-        if output is not None and len(jobs) > 1:
-            open(output, "w").close()  # one file for all kinds, appended in turn
+    with _writing(progress), _staged(output if len(jobs) > 1 else None) as target:
+        if target is not None:
+            open(target, "w").close()  # one file for all kinds, appended in turn
         for k, m in jobs:
-            written += polygon.write_grasps(output, kind=k, mu=m, format=fmt,
+            written += polygon.write_grasps(target or output, kind=k, mu=m, format=fmt,
                                             include_redundant=include_redundant,
                                             max_fingers=fingers[k], progress=progress,
                                             append=len(jobs) > 1, rank=rank, top=top,
@@ -449,6 +461,25 @@ def _write_text(text: str, output: str | None, what: str) -> None:
 
 
 @contextlib.contextmanager
+def _staged(output: str | None):
+    """A temporary name beside `output` to write it under, renamed to `output` when the
+    block completes and removed when it does not, so that an interrupted or failed run
+    leaves no partial file under the name asked for (None for standard output; a pipe
+    or a device is written in place). The engine does the same for one write."""
+    if output is None or (os.path.exists(output) and not os.path.isfile(output)):
+        yield None if output is None else output
+        return
+    temp = f"{output}.partial-{os.getpid()}"
+    try:
+        yield temp
+        os.replace(temp, output)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.remove(temp)
+        raise
+
+
+@contextlib.contextmanager
 def _writing(progress):
     """Around writing records: an unwritable output is a one-line error (a closed pipe
     is left to ``main``), and the progress line is ended."""
@@ -516,6 +547,8 @@ def main(argv: list[str] | None = None) -> int:
     0
     """
     args = sys.argv[1:] if argv is None else argv
+    if argv is None and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         status = cli.main(args, prog_name="immobilize", standalone_mode=False)
     except ImmobilizeError as exc:
@@ -527,6 +560,8 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as exc:
         return _fail(f"error: {exc.format_message()}", EXIT_BAD_INPUT)
     except (click.Abort, KeyboardInterrupt):
+        if _TERMINATED:
+            return _fail("terminated (no output file was left under its name)", EXIT_TERMINATED)
         return _fail("interrupted", EXIT_INTERRUPTED)
     except BrokenPipeError:
         # The reader went away (| head); that is not an error of ours.

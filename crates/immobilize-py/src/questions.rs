@@ -148,21 +148,60 @@ fn record_format(format: &str) -> PyResult<RecordFormat> {
         .ok_or_else(|| PyValueError::new_err(format!("format {format:?}: expected \"jsonl\" or \"csv\"")))
 }
 
-/// The file at `path` (created, truncated unless `append`), or standard output, written
-/// on a thread of its own.
-fn open_sink(path: Option<&std::path::Path>, append: bool) -> PyResult<BackgroundWriter> {
-    Ok(match path {
-        Some(p) => BackgroundWriter::new(
-            std::fs::File::options()
-                .write(true)
-                .create(true)
-                .append(append)
-                .truncate(!append)
-                .open(p)
-                .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display())))?,
-        ),
-        None => BackgroundWriter::new(std::io::stdout()),
-    })
+/// Where records go: standard output, or a file. A new regular file is written under a
+/// temporary name beside it and renamed when complete, so that an interrupted or failed
+/// run leaves no partial file under the name asked for (and an existing file untouched);
+/// appending, and files that are not regular (a pipe, a device), are written in place.
+struct Output {
+    path: Option<std::path::PathBuf>,
+    temp: Option<std::path::PathBuf>,
+}
+
+impl Output {
+    fn open(path: Option<&std::path::Path>, append: bool) -> PyResult<(BackgroundWriter, Output)> {
+        let Some(p) = path else {
+            return Ok((BackgroundWriter::new(std::io::stdout()), Output { path: None, temp: None }));
+        };
+        let special = std::fs::metadata(p).is_ok_and(|m| !m.is_file());
+        let temp = (!append && !special).then(|| {
+            let mut name = p.file_name().unwrap_or_default().to_os_string();
+            name.push(format!(".partial-{}", std::process::id()));
+            p.with_file_name(name)
+        });
+        let target = temp.as_deref().unwrap_or(p);
+        let file = std::fs::File::options()
+            .write(true)
+            .create(true)
+            .append(append)
+            .truncate(!append)
+            .open(target)
+            .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", p.display())))?;
+        Ok((BackgroundWriter::new(file), Output { path: Some(p.to_path_buf()), temp }))
+    }
+
+    /// After the writing: the complete file renamed into place, or the partial one removed;
+    /// an error of the writing names where it went.
+    fn close(self, result: std::io::Result<u64>) -> std::io::Result<u64> {
+        use std::io::ErrorKind::{BrokenPipe, Interrupted};
+        let result = result.map_err(|e| match e.kind() {
+            Interrupted | BrokenPipe => e,
+            kind => {
+                let place = self.path.as_ref().map_or("standard output".to_string(), |p| p.display().to_string());
+                std::io::Error::new(kind, format!("{place}: cannot write: {e}"))
+            }
+        });
+        let (Some(path), Some(temp)) = (&self.path, &self.temp) else { return result };
+        match result {
+            Ok(n) => std::fs::rename(temp, path).map(|_| n).map_err(|e| {
+                let _ = std::fs::remove_file(temp);
+                std::io::Error::new(e.kind(), format!("{}: cannot write: {e}", path.display()))
+            }),
+            Err(e) => {
+                let _ = std::fs::remove_file(temp);
+                Err(e)
+            }
+        }
+    }
 }
 
 /// The number of records a writer wrote, or its error as Python sees it: Ctrl-C as
@@ -190,13 +229,16 @@ pub fn write<P: Enumerate<Grasp = Grasp>>(
     append: bool,
 ) -> PyResult<u64> {
     let fmt = record_format(format)?;
-    let mut sink = open_sink(path.as_deref(), append)?;
-    let result = py.detach(|| -> std::io::Result<u64> {
-        let mut w = RecordWriter::of_kind(&mut sink, fmt, &RecordKind::of(q))?;
-        in_fork_safe_pool(|| w.write(part, q, &mut |done, total| report(&progress, done, total)))?;
-        let n = w.finish()?;
-        sink.finish()?;
-        Ok(n)
+    let (mut sink, output) = Output::open(path.as_deref(), append)?;
+    let result = py.detach(|| {
+        let records = (|| -> std::io::Result<u64> {
+            let mut w = RecordWriter::of_kind(&mut sink, fmt, &RecordKind::of(q))?;
+            in_fork_safe_pool(|| w.write(part, q, &mut |done, total| report(&progress, done, total)))?;
+            w.finish()
+        })();
+        // The writing thread is finished either way, so that the file is closed.
+        let flushed = sink.finish();
+        output.close(records.and_then(|n| flushed.map(|_| n)))
     });
     written(result)
 }
@@ -295,27 +337,29 @@ pub fn write_patches<P: Regions>(
     // Refused before the file is made: no empty file for a question never answered.
     part.validate_patches(&q).map_err(|e| query_error(py, &e))?;
     let fmt = record_format(format)?;
-    let mut sink = open_sink(path.as_deref(), false)?;
+    let (mut sink, output) = Output::open(path.as_deref(), false)?;
     let shape = PatchShape::new(fmt, q.epsilon);
-    let result = py.detach(|| -> std::io::Result<u64> {
-        let out = &mut sink;
-        out.write_all(shape.header())?;
-        let mut buf = Vec::with_capacity(1 << 16);
-        let n = in_fork_safe_pool(|| {
-            part.patches(
-                &q,
-                &mut |rs| {
-                    buf.clear();
-                    for r in rs {
-                        shape.render(&r.features, &r.patches, &r.intervals, &mut buf);
-                    }
-                    out.write_all(&buf)
-                },
-                &mut |done, total| report(&progress, done, total),
-            )
-        })?;
-        sink.finish()?;
-        Ok(n)
+    let result = py.detach(|| {
+        let records = (|| -> std::io::Result<u64> {
+            let out = &mut sink;
+            out.write_all(shape.header())?;
+            let mut buf = Vec::with_capacity(1 << 16);
+            in_fork_safe_pool(|| {
+                part.patches(
+                    &q,
+                    &mut |rs| {
+                        buf.clear();
+                        for r in rs {
+                            shape.render(&r.features, &r.patches, &r.intervals, &mut buf);
+                        }
+                        out.write_all(&buf)
+                    },
+                    &mut |done, total| report(&progress, done, total),
+                )
+            })
+        })();
+        let flushed = sink.finish();
+        output.close(records.and_then(|n| flushed.map(|_| n)))
     });
     written(result)
 }

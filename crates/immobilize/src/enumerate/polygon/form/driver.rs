@@ -132,8 +132,53 @@ pub(crate) fn proper_subs(ms: &[Feature]) -> Vec<Vec<Feature>> {
 
 /// The enumeration behind every entry point: the combinations in order, without
 /// witnesses (`opts.witnesses` is for the entry points, which build them in the
-/// pipeline).
+/// pipeline). `progress` is called between chunks of work and, with its last figures,
+/// again every [`ASK_EVERY`] combinations emitted, so that the routines that emit many
+/// between two chunks (the products of rectilinear four-edge grasps: 128 million on a
+/// 1,600-edge comb) stop soon when it says stop.
 pub(crate) fn run(
+    part: &Polygon,
+    table: &NormalTable,
+    opts: FormOptions,
+    four_edges: FourEdges,
+    tally: Option<&mut dyn FnMut(String, u64)>,
+    mut emit: impl FnMut(Grasp) -> std::io::Result<()>,
+    progress: impl FnMut(u64, u64) -> bool,
+) -> std::io::Result<()> {
+    let progress = std::cell::RefCell::new(progress);
+    let last = std::cell::Cell::new((0u64, 1u64));
+    let mut since = 0usize;
+    run_unasked(
+        part,
+        table,
+        opts,
+        four_edges,
+        tally,
+        |g| {
+            since += 1;
+            if since >= ASK_EVERY {
+                since = 0;
+                let (done, total) = last.get();
+                if !(progress.borrow_mut())(done, total) {
+                    return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted"));
+                }
+            }
+            emit(g)
+        },
+        |done, total| {
+            last.set((done, total));
+            (progress.borrow_mut())(done, total)
+        },
+    )
+}
+
+/// Combinations emitted between two questions to `progress` when no chunk ends.
+const ASK_EVERY: usize = 1 << 16;
+
+/// [`run`] proper: the enumeration behind every entry point: the combinations in order, without
+/// witnesses (`opts.witnesses` is for the entry points, which build them in the
+/// pipeline).
+fn run_unasked(
     part: &Polygon,
     table: &NormalTable,
     opts: FormOptions,

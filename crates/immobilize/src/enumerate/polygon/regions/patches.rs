@@ -8,6 +8,9 @@
 //! interval, found by binary search with exact signs. Time per combination: the output
 //! plus `O(log K)` exact tests per prefix.
 
+use std::sync::atomic::AtomicBool;
+use std::sync::atomic::Ordering::Relaxed;
+
 use crate::closure::region::{patch_length, Flags};
 use crate::enumerate::polygon::form::{self, FormOptions};
 use crate::grasp::{combination_type, Interval, PatchRegion};
@@ -57,6 +60,7 @@ pub fn patch_tuples(
     grids: &[Vec<f64>],
     emit: &mut dyn FnMut(&[u32]) -> std::io::Result<()>,
     count_only: bool,
+    cancel: &AtomicBool,
 ) -> std::io::Result<u64> {
     let k = features.len();
     let flags = Flags::new(part, features);
@@ -183,7 +187,11 @@ pub fn patch_tuples(
         total: &mut u64,
         emit: &mut dyn FnMut(&[u32]) -> std::io::Result<()>,
         count_only: bool,
+        cancel: &AtomicBool,
     ) -> std::io::Result<()> {
+        if cancel.load(Relaxed) {
+            return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted"));
+        }
         let f = edge_fingers[level];
         let (lo, n) = (lower(cur, f), npatch(f));
         if lo >= n {
@@ -235,24 +243,70 @@ pub fn patch_tuples(
                     *total += 1;
                     emit(cur)?;
                 } else {
-                    rec(level + 1, edge_fingers, cur, npatch, lower, relaxed, up, total, emit, count_only)?;
+                    rec(level + 1, edge_fingers, cur, npatch, lower, relaxed, up, total, emit, count_only, cancel)?;
                 }
             }
         }
         cur[f] = u32::MAX;
         Ok(())
     }
-    rec(0, &edge_fingers, &mut cur, &npatch, &lower, &relaxed, up, &mut total, emit, count_only)?;
+    rec(0, &edge_fingers, &mut cur, &npatch, &lower, &relaxed, up, &mut total, emit, count_only, cancel)?;
     Ok(total)
 }
+
+/// `work` on the rayon pool while the calling thread asks `still` every tenth of a second;
+/// when `still` says stop, `cancel` is raised (the work returns early) and its error
+/// returned. On a worker thread of the pool the work runs in place, unpolled.
+fn polled<T: Send>(
+    cancel: &AtomicBool,
+    work: impl FnOnce() -> T + Send,
+    still: &dyn Fn() -> std::io::Result<()>,
+) -> std::io::Result<T> {
+    use std::sync::mpsc::{channel, RecvTimeoutError};
+    if rayon::current_thread_index().is_some() {
+        return Ok(work());
+    }
+    rayon::in_place_scope(|s| {
+        let (tx, rx) = channel();
+        s.spawn(move |_| {
+            let _ = tx.send(work());
+        });
+        loop {
+            match rx.recv_timeout(std::time::Duration::from_millis(100)) {
+                Ok(t) => return Ok(t),
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(e) = still() {
+                        cancel.store(true, Relaxed);
+                        return Err(e);
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    return Err(std::io::Error::other("lost patch counts (a bug: please report it)"))
+                }
+            }
+        }
+    })
+}
+
+/// Records held at once while listing patch combinations: a group of combinations is
+/// listed in parallel when its records fit, a combination with more is listed alone and
+/// handed on in batches of [`PATCH_BATCH`], so memory stays flat however many there are.
+const PATCH_RECORDS_HELD: u64 = 1 << 16;
+/// Records per batch of a combination listed alone.
+const PATCH_BATCH: usize = 4096;
 
 /// Every holding patch combination of the part (thesis chapter 7: patch quadruples,
 /// a concave vertex with two patches, two concave vertices with a patch; and beyond it
 /// every other minimal form-closure combination with an edge finger: two patches on one
 /// edge, a vertex with three patches, ...), combination by combination in the order of
-/// the form enumeration, the patch tuples of one combination together. Vertex-only combinations
-/// have no patch and are not reported. `emit_batch` receives the records in order;
-/// with `count_only` nothing is emitted and `tally(type, count)` is called instead.
+/// the form enumeration, the patch tuples of one combination together. Vertex-only
+/// combinations have no patch and are not reported. `emit_batch` receives the records in
+/// order; with `count_only` nothing is emitted and `tally(type, count)` is called instead.
+///
+/// Each chunk of combinations is counted first (the last finger's holding patches are an
+/// interval: counted, not listed), then listed in groups of at most
+/// [`PATCH_RECORDS_HELD`] records, in parallel; between groups `progress` is asked again
+/// (with its last figures), so that an interruption stops a long listing.
 pub(crate) fn patch_regions(
     part: &Polygon,
     opts: PatchQuery,
@@ -262,54 +316,122 @@ pub(crate) fn patch_regions(
     progress: impl FnMut(u64, u64) -> bool,
 ) -> std::io::Result<u64> {
     use rayon::prelude::*;
+    use std::cell::{Cell, RefCell};
     if !(opts.epsilon.is_finite() && opts.epsilon > 0.0) {
         return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "epsilon must be finite and positive"));
     }
     let grids: Vec<Vec<f64>> = (0..part.len()).map(|e| patch_grid(part, e, opts.epsilon)).collect();
     let fo = FormOptions { max_fingers: opts.max_fingers, witnesses: false, ..Default::default() };
+    let progress = RefCell::new(progress);
+    let last = Cell::new((0u64, 1u64));
+    let still = || {
+        let (done, all) = last.get();
+        if (progress.borrow_mut())(done, all) {
+            Ok(())
+        } else {
+            Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted"))
+        }
+    };
+    let has_edge = |fs: &[Feature]| fs.iter().any(|f| matches!(f, Feature::Edge(_)));
+    let record = |fs: &[Feature], p: &[u32]| {
+        let intervals = fs
+            .iter()
+            .zip(p)
+            .map(|(f, &k)| match *f {
+                Feature::Edge(e) => Some((grids[e][k as usize], grids[e][k as usize + 1])),
+                Feature::Vertex(_) => None,
+            })
+            .collect();
+        PatchRegion { features: fs.to_vec(), patches: p.to_vec(), intervals }
+    };
+    let cancel = AtomicBool::new(false);
+    let count_of = |fs: &[Feature]| -> std::io::Result<u64> {
+        if !has_edge(fs) {
+            return Ok(0);
+        }
+        patch_tuples(part, fs, &grids, &mut |_| Ok(()), true, &cancel)
+    };
+    let list = |fs: &[Feature], out: &mut Vec<PatchRegion>| -> std::io::Result<u64> {
+        patch_tuples(part, fs, &grids, &mut |p| {
+            out.push(record(fs, p));
+            Ok(())
+        }, false, &cancel)
+    };
     let mut total = 0u64;
     form::batches(
         part,
         fo,
         |batch| {
             for chunk in batch.chunks(64) {
-                let found: Vec<std::io::Result<(u64, Vec<PatchRegion>)>> = chunk
-                    .par_iter()
-                    .map(|g| {
-                        let fs = &g.features;
-                        if !fs.iter().any(|f| matches!(f, Feature::Edge(_))) {
-                            return Ok((0, Vec::new()));
-                        }
-                        let mut out = Vec::new();
-                        let n = patch_tuples(part, fs, &grids, &mut |p| {
-                            let intervals = fs
-                                .iter()
-                                .zip(p)
-                                .map(|(f, &k)| match *f {
-                                    Feature::Edge(e) => Some((grids[e][k as usize], grids[e][k as usize + 1])),
-                                    Feature::Vertex(_) => None,
-                                })
-                                .collect();
-                            out.push(PatchRegion { features: fs.clone(), patches: p.to_vec(), intervals });
-                            Ok(())
-                        }, count_only)?;
-                        Ok((n, out))
-                    })
-                    .collect();
-                for (g, r) in chunk.iter().zip(found) {
-                    let (n, recs) = r?;
+                // Counted on the workers while this thread asks `progress` every tenth of a
+                // second: one combination's count can take seconds at a small epsilon.
+                let counts: Vec<std::io::Result<u64>> =
+                    polled(&cancel, || chunk.par_iter().map(|g| count_of(&g.features)).collect(), &still)?;
+                let counts: Vec<u64> = counts.into_iter().collect::<std::io::Result<_>>()?;
+                for (g, &n) in chunk.iter().zip(&counts) {
                     if n > 0 {
                         total += n;
                         tally(&combination_type(&g.features), n);
                     }
-                    if !recs.is_empty() {
-                        emit_batch(&recs)?;
+                }
+                if count_only {
+                    continue;
+                }
+                let mut at = 0;
+                while at < chunk.len() {
+                    if counts[at] > PATCH_RECORDS_HELD {
+                        // One combination with many records: alone, in batches.
+                        let fs = &chunk[at].features;
+                        let mut out: Vec<PatchRegion> = Vec::with_capacity(PATCH_BATCH);
+                        patch_tuples(part, fs, &grids, &mut |p| {
+                            out.push(record(fs, p));
+                            if out.len() >= PATCH_BATCH {
+                                emit_batch(&out)?;
+                                out.clear();
+                                still()?;
+                            }
+                            Ok(())
+                        }, false, &cancel)?;
+                        if !out.is_empty() {
+                            emit_batch(&out)?;
+                        }
+                        at += 1;
+                        continue;
+                    }
+                    // A group of combinations whose records fit, listed in parallel.
+                    let (start, mut held) = (at, 0u64);
+                    while at < chunk.len() && counts[at] <= PATCH_RECORDS_HELD && held + counts[at] <= PATCH_RECORDS_HELD {
+                        held += counts[at];
+                        at += 1;
+                    }
+                    let found: Vec<std::io::Result<Vec<PatchRegion>>> = chunk[start..at]
+                        .par_iter()
+                        .zip(&counts[start..at])
+                        .map(|(g, &n)| {
+                            let mut out = Vec::with_capacity(n as usize);
+                            if n > 0 {
+                                list(&g.features, &mut out)?;
+                            }
+                            Ok(out)
+                        })
+                        .collect();
+                    for recs in found {
+                        let recs = recs?;
+                        if !recs.is_empty() {
+                            emit_batch(&recs)?;
+                        }
+                    }
+                    if held > 0 {
+                        still()?;
                     }
                 }
             }
             Ok(())
         },
-        progress,
+        |done, all| {
+            last.set((done, all));
+            (progress.borrow_mut())(done, all)
+        },
     )?;
     Ok(total)
 }

@@ -212,10 +212,10 @@ fn patch_search_equals_every_patch_tuple() {
                 let n = patch_tuples(&part, &fs, &grids, &mut |p| {
                     got.push(p.to_vec());
                     Ok(())
-                }, false)
+                }, false, &Default::default())
                 .unwrap();
                 assert_eq!(n as usize, got.len());
-                let c = patch_tuples(&part, &fs, &grids, &mut |_| Ok(()), true).unwrap();
+                let c = patch_tuples(&part, &fs, &grids, &mut |_| Ok(()), true, &Default::default()).unwrap();
                 assert_eq!(c, n);
                 // brute force over every tuple
                 let mut want: Vec<Vec<u32>> = Vec::new();
