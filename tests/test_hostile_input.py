@@ -172,6 +172,30 @@ def test_a_negative_svg_rect_is_not_a_part(tmp_path):
     assert_one_line_error(timed_cli("info", str(path)), r"width = -5 is negative")
 
 
+def test_a_tolerance_below_the_arc_resolution_is_one_line(tmp_path):
+    # 1 - 1e-300 rounds to 1: no chord is short enough, the segment count is infinite.
+    path = tmp_path / "circle.svg"
+    path.write_text('<svg xmlns="http://www.w3.org/2000/svg"><circle r="1"/></svg>')
+    assert_one_line_error(timed_cli("info", str(path), "--flatten", "1e-300"),
+                          r"flattening needs more than \d+ segments")
+
+
+def test_an_unknown_xml_encoding_is_one_line(tmp_path):
+    path = tmp_path / "enc.svg"
+    path.write_text('<?xml version="1.0" encoding="klingon"?>'
+                    '<svg xmlns="http://www.w3.org/2000/svg"><rect width="5" height="3"/></svg>')
+    assert_one_line_error(timed_cli("info", str(path)), r"cannot decode the XML: unknown encoding")
+
+
+@pytest.mark.parametrize("line,pattern", [("[" * 100000, "nested too deeply"),
+                                          ('{"a": 1' + "0" * 5000 + "}", "a number has too many digits")])
+def test_hostile_grasp_files_are_one_line(tmp_path, line, pattern):
+    path = tmp_path / "grasps.jsonl"
+    path.write_text(line + "\n")
+    assert_one_line_error(timed_cli("plot", BRACKET, "--grasps", str(path), "-o", str(tmp_path / "g.svg")),
+                          r"grasps.jsonl:1: malformed JSON: " + pattern)
+
+
 # -- validation in n log n ------------------------------------------------------------
 
 def test_a_large_star_validates_quickly():

@@ -305,6 +305,12 @@ def read_grasp_records(path: str | os.PathLike, limit: int | None = None) -> lis
                 except json.JSONDecodeError as exc:
                     raise GraspFileError(name, f"malformed JSON: {exc.msg}", number,
                                          exc.colno) from None
+                except RecursionError:
+                    raise GraspFileError(name, "malformed JSON: nested too deeply", number) from None
+                except ValueError:
+                    # An integer beyond Python's digit limit (4,300).
+                    raise GraspFileError(name, "malformed JSON: a number has too many digits",
+                                         number) from None
                 try:
                     out.append(GraspRecord.from_dict(data, number, name))
                 except ValueError as exc:

@@ -454,9 +454,9 @@ def polygon_from_rings(name: str, outlines: Sequence[tuple[Sequence[Point], int,
 # -- flattening -----------------------------------------------------------------------
 
 def _segments_needed(count: float, where: str) -> int:
-    if not math.isfinite(count):
+    if math.isnan(count):
         return 1
-    m = max(1, math.ceil(count))
+    m = max(1, math.ceil(count)) if math.isfinite(count) else math.inf
     if m > MAX_FLATTEN_SEGMENTS:
         raise OutlineError(
             f"{where}: flattening needs more than {MAX_FLATTEN_SEGMENTS} segments at this "
@@ -554,7 +554,8 @@ def flatten_elliptic_arc(center: Point, u: Point, v: Point, t0: float, sweep: fl
         return [end] if end is not None else []
     ratio = 1 - tol / s
     delta = math.pi if ratio <= -1 else min(math.pi, 2 * math.acos(ratio))
-    m = _segments_needed(abs(sweep) / delta, where)
+    # A tolerance below the doubles' resolution of the arc: no chord is short enough.
+    m = _segments_needed(abs(sweep) / delta if delta > 0 else math.inf, where)
     if abs(sweep) >= 2 * math.pi * (1 - 1e-12):
         m = max(m, 3)
     cx, cy = center

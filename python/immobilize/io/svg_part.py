@@ -119,6 +119,10 @@ def read_svg_part(path: str | os.PathLike, *, flatten: float | None = None,
         raise PartFileError(name, f"cannot read file: {exc.strerror or exc}") from None
     try:
         root = ET.fromstring(data)
+    except (LookupError, UnicodeError) as exc:
+        # An encoding the XML declaration names that Python does not know, or bytes
+        # that are not in it.
+        raise PartFileError(name, f"cannot decode the XML: {exc}") from None
     except ET.ParseError as exc:
         line, col = exc.position
         message = re.sub(r": line \d+, column \d+$", "", str(exc))
