@@ -716,3 +716,106 @@ def test_chain_pieces_orders_loops_by_file_position():
     loops = chain_pieces(pieces)
     assert [loop.where for loop in loops] == ["the loop of 3 pieces from a", "b"]
     assert loops[0].points == [(0, 0), (1, 0), (0, 1)]
+
+
+# -- the outer boundary against the pairwise reference ------------------------------------
+
+def _pairwise_inside(inner, outer) -> bool:
+    # The classification written the plain way: twice the area by the shoelace sum, every
+    # point of the inner loop cast against the whole outer ring.
+    def area2(ps):
+        return abs(sum(ps[i][0] * ps[(i + 1) % len(ps)][1] - ps[(i + 1) % len(ps)][0] * ps[i][1]
+                       for i in range(len(ps))))
+
+    def strictly_inside(p, ring):
+        x, y = p
+        inside = False
+        for i in range(len(ring)):
+            (x1, y1), (x2, y2) = ring[i], ring[(i + 1) % len(ring)]
+            if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
+                inside = not inside
+        return inside
+
+    if len(outer) < 3 or area2(inner) >= area2(outer):
+        return False
+    return 2 * sum(strictly_inside(p, outer) for p in inner) > len(inner)
+
+
+def _reference_outline(loops, contour):
+    """('ok', index) or ('outlines', count) or ('holes', count) or ('range', count)."""
+    container = [[j for j in range(len(loops)) if j != i and _pairwise_inside(loops[i], loops[j])]
+                 for i in range(len(loops))]
+    outer = [i for i in range(len(loops)) if not container[i]]
+    if contour is None:
+        if len(outer) > 1:
+            return ("outlines", len(outer))
+        chosen = outer[0] if outer else 0
+    elif contour >= len(outer):
+        return ("range", len(outer))
+    else:
+        chosen = outer[contour]
+    holes = sum(chosen in c for c in container)
+    return ("holes", holes) if holes else ("ok", chosen)
+
+
+def _nested_loops(rng, depth, x, y, size, out):
+    # A polygon inscribed in the square, then children in disjoint quarter squares of
+    # its inscribed square: loops that never cross, nested to any depth.
+    k = rng.choice([3, 4, 5, 8, 40, 100])
+    turn = rng.random() * 2 * math.pi
+    r = size / 2 * rng.uniform(0.8, 1.0)
+    cx, cy = x + size / 2, y + size / 2
+    out.append([(cx + r * math.cos(turn + 2 * math.pi * i / k),
+                 cy + r * math.sin(turn + 2 * math.pi * i / k)) for i in range(k)])
+    if depth == 0:
+        return
+    inner = r * math.cos(math.pi / k) / math.sqrt(2) * 0.95   # half-side of a square inside
+    quarter = inner
+    for qx in (0, 1):
+        for qy in (0, 1):
+            if rng.random() < 0.5:
+                _nested_loops(rng, depth - 1, cx - inner + qx * quarter, cy - inner + qy * quarter,
+                              quarter * 0.95, out)
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_outer_boundary_matches_the_pairwise_reference(seed):
+    from immobilize.io._outline import Loop, OutlineError, choose_outline
+
+    rng = random.Random(seed)
+    loops: list = []
+    for t in range(rng.choice([1, 1, 2, 3, 6])):   # separate trees side by side
+        _nested_loops(rng, rng.choice([0, 1, 2, 3]), 3.0 * t, rng.uniform(-1, 1),
+                      rng.uniform(0.5, 2.5), loops)
+    rng.shuffle(loops)
+    contour = rng.choice([None, None, 0, 1, 2])
+    expected = _reference_outline(loops, contour)
+    try:
+        chosen = choose_outline([Loop(p, f"loop {i}", i) for i, p in enumerate(loops)], contour)
+        got = ("ok", int(chosen.where.split()[1]))
+    except OutlineError as exc:
+        text = str(exc)
+        if "separate outlines" in text:
+            got = ("outlines", int(text.split()[0]))
+        elif "holes are not supported" in text:
+            got = ("holes", int(text.split(" has ")[1].split()[0]))
+        else:
+            assert "the file has" in text, text
+            got = ("range", int(text.split("the file has ")[1].split()[0]))
+    assert got == expected
+
+
+def test_many_loops_are_classified_in_linear_time_not_pairwise():
+    from immobilize.io._outline import Loop, OutlineError, choose_outline
+
+    # 20,000 separate squares and one frame around 5,000 of them: the pairwise
+    # classification took 400 million ring tests; the grid finds the few real candidates.
+    loops = [Loop([(2 * i, 0), (2 * i + 1, 0), (2 * i + 1, 1), (2 * i, 1)], f"sq {i}", i)
+             for i in range(20_000)]
+    with pytest.raises(OutlineError, match=r"^20000 separate outlines"):
+        choose_outline(loops)
+    frame = Loop([(-1, -1), (10_000, -1), (10_000, 2), (-1, 2)], "frame", 20_000)
+    with pytest.raises(OutlineError, match=r"^15001 separate outlines"):
+        choose_outline(loops + [frame])
+    with pytest.raises(OutlineError, match=r"^frame has 5000 inner loops"):
+        choose_outline(loops + [frame], contour=15_000)   # the frame is the last outline

@@ -314,35 +314,121 @@ def _chain_open(open_pieces: list[tuple[int, Piece]], join_tolerance: float | No
 
 
 # -- the outer boundary ---------------------------------------------------------------
+#
+# Which loop lies inside which tells holes from separate outlines. It is never a decision
+# about a grasp, so plain floating point serves; but a drawing can hold many loops (a
+# hostile or mistaken file: 100,000 rectangles), so it is output-sensitive: a loose grid
+# hierarchy finds the loops whose bounding boxes could contain a given loop, and the
+# ring test (vectorised) runs only on those.
 
-def _area2(points: Sequence[Point]) -> float:
-    n = len(points)
-    return sum(points[i][0] * points[(i + 1) % n][1] - points[(i + 1) % n][0] * points[i][1]
-               for i in range(n))
-
-
-def _strictly_inside(p: Point, ring: Sequence[Point]) -> bool:
-    # Even-odd ray casting. Used only to tell holes from separate outlines, never for a
-    # decision about a grasp; a point on the ring may go either way.
-    x, y = p
-    inside = False
-    n = len(ring)
-    for i in range(n):
-        (x1, y1), (x2, y2) = ring[i], ring[(i + 1) % n]
-        if (y1 > y) != (y2 > y):
-            xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-            if x < xc:
-                inside = not inside
-    return inside
+#: Points of an inner loop tested against an outer ring: all of a small loop, an evenly
+#: spaced sample of a large one (loops of a valid drawing do not cross, so every point
+#: of one is on the same side of another; the majority absorbs shared points).
+INSIDE_SAMPLE = 64
 
 
-def _inside(inner: Loop, outer: Loop) -> bool:
-    if len(outer.points) < 3 or len(inner.points) < 1:
-        return False
-    if abs(_area2(inner.points)) >= abs(_area2(outer.points)):
-        return False
-    hits = sum(_strictly_inside(p, outer.points) for p in inner.points)
-    return 2 * hits > len(inner.points)
+class _Rings:
+    """Bounding boxes, areas and rings of the loops, with a loose grid for box stabbing."""
+
+    def __init__(self, loops: Sequence[Loop]):
+        import numpy as np
+
+        self.np = np
+        n = len(loops)
+        lengths = np.fromiter((len(loop.points) for loop in loops), dtype=np.int64, count=n)
+        self.starts = np.concatenate(([0], np.cumsum(lengths)))
+        flat = [p for loop in loops for p in loop.points]
+        self.points = np.asarray(flat, dtype=float).reshape(-1, 2)
+        box = np.full((n, 4), np.nan)
+        area = np.zeros(n)
+        some = np.flatnonzero(lengths > 0)
+        if len(some):
+            at = self.starts[some]
+            x, y = self.points[:, 0], self.points[:, 1]
+            box[some, 0] = np.minimum.reduceat(x, at)
+            box[some, 1] = np.minimum.reduceat(y, at)
+            box[some, 2] = np.maximum.reduceat(x, at)
+            box[some, 3] = np.maximum.reduceat(y, at)
+            # Twice the signed area, each point with the next one of its loop.
+            following = np.arange(1, len(x) + 1)
+            following[self.starts[some + 1] - 1] = at
+            cross = x * y[following] - x[following] * y
+            area[some] = np.abs(np.add.reduceat(cross, at))
+        area[lengths < 3] = 0.0
+        self.lengths = lengths
+        self.box, self.area = box, area
+        # The grid: level L has cells of side D / 2^L; a box of size s sits at the finest
+        # level whose cells are at least s wide, in the cell holding its centre, so it
+        # lies within that cell widened by half a cell each side. A point is then in a
+        # box only if the box sits in one of the 3 x 3 cells around the point's cell on
+        # some level.
+        ok = np.isfinite(box[:, 0]) & (lengths >= 3)
+        self.levels: dict[int, dict[tuple[int, int], list[int]]] = {}
+        if not ok.any():
+            return
+        self.x0 = float(box[ok, 0].min())
+        self.y0 = float(box[ok, 1].min())
+        extent = max(float(box[ok, 2].max()) - self.x0, float(box[ok, 3].max()) - self.y0)
+        self.side = extent if extent > 0 and math.isfinite(extent) else 1.0
+        self.max_level = max(1, min(40, int(math.log2(max(n, 2))) + 2))
+        for i, (xa, ya, xb, yb) in zip(np.flatnonzero(ok).tolist(), box[ok].tolist()):
+            size = max(xb - xa, yb - ya)
+            level = self.max_level
+            if size > 0:
+                level = min(self.max_level, max(0, int(math.floor(math.log2(self.side / size)))))
+            while level > 0 and self.side / 2.0 ** level < size:   # log2 rounded up
+                level -= 1
+            cell = self.side / 2.0 ** level
+            key = (int((0.5 * (xa + xb) - self.x0) // cell),
+                   int((0.5 * (ya + yb) - self.y0) // cell))
+            self.levels.setdefault(level, {}).setdefault(key, []).append(i)
+
+    def ring(self, i: int):
+        return self.points[self.starts[i]:self.starts[i + 1]]
+
+    def candidates(self, i: int) -> list[int]:
+        """Loops whose box contains loop ``i``'s box and whose area is larger."""
+        box = self.box[i]
+        if not self.levels or not math.isfinite(box[0]):
+            return []
+        px, py = float(box[0]), float(box[1])   # a corner: any container's box holds it
+        found: list[int] = []
+        for level, cells in self.levels.items():
+            cell = self.side / 2.0 ** level
+            cx, cy = int((px - self.x0) // cell), int((py - self.y0) // cell)
+            for dx in (-1, 0, 1):
+                for dy in (-1, 0, 1):
+                    found.extend(cells.get((cx + dx, cy + dy), ()))
+        if not found:
+            return []
+        np = self.np
+        js = np.asarray(found)
+        b = self.box[js]
+        keep = ((b[:, 0] <= box[0]) & (b[:, 1] <= box[1]) & (b[:, 2] >= box[2])
+                & (b[:, 3] >= box[3]) & (self.area[js] > self.area[i]) & (js != i))
+        return [int(j) for j in js[keep]]
+
+    def inside(self, i: int, j: int) -> bool:
+        """Is loop ``i`` inside loop ``j`` (most of its points strictly inside the ring)?"""
+        np = self.np
+        pts, ring = self.ring(i), self.ring(j)
+        if len(ring) < 3 or len(pts) < 1 or self.area[i] >= self.area[j]:
+            return False
+        if len(pts) > INSIDE_SAMPLE:
+            pts = pts[np.linspace(0, len(pts) - 1, INSIDE_SAMPLE).astype(int)]
+        x1, y1 = ring[:, 0], ring[:, 1]
+        x2, y2 = np.roll(x1, -1), np.roll(y1, -1)
+        hits = 0
+        step = max(1, (1 << 20) // len(ring))
+        for s in range(0, len(pts), step):
+            x = pts[s:s + step, 0:1]
+            y = pts[s:s + step, 1:2]
+            # Even-odd ray casting; a point on the ring may go either way.
+            crossing = (y1 > y) != (y2 > y)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
+            hits += int(np.count_nonzero(np.count_nonzero(crossing & (x < xc), axis=1) % 2))
+        return 2 * hits > len(pts)
 
 
 def _list(loops: Sequence[Loop], numbered: bool = False, limit: int = 4) -> str:
@@ -372,9 +458,14 @@ def choose_outline(loops: Sequence[Loop], contour: int | None = None) -> Loop:
     if not loops:
         raise OutlineError("no outline found (this reader takes closed polygons, "
                            "polylines and paths, or pieces that join into loops)")
-    container = [[j for j, other in enumerate(loops) if j != i and _inside(loop, other)]
-                 for i, loop in enumerate(loops)]
-    outer = [i for i in range(len(loops)) if not container[i]]
+    if len(loops) == 1:
+        chosen_loop = loops[0]
+        if contour is not None and contour >= 1:
+            raise OutlineError(f"contour {contour}: the file has 1 outline (0 to 0)")
+        return chosen_loop
+    rings = _Rings(loops)
+    outer = [i for i in range(len(loops))
+             if not any(rings.inside(i, j) for j in rings.candidates(i))]
     if contour is None:
         if len(outer) > 1:
             raise OutlineError(
@@ -387,7 +478,11 @@ def choose_outline(loops: Sequence[Loop], contour: int | None = None) -> Loop:
                 f"contour {contour}: the file has {len(outer)} outline"
                 f"{'s' if len(outer) != 1 else ''} (0 to {len(outer) - 1})")
         chosen = outer[contour]
-    holes = [loops[i] for i in range(len(loops)) if chosen in container[i]]
+    np = rings.np
+    b, c = rings.box, rings.box[chosen]
+    near = np.flatnonzero((b[:, 0] >= c[0]) & (b[:, 1] >= c[1]) & (b[:, 2] <= c[2])
+                          & (b[:, 3] <= c[3]))
+    holes = [loops[int(i)] for i in near if i != chosen and rings.inside(int(i), chosen)]
     if holes:
         raise OutlineError(
             f"{loops[chosen].where} has {len(holes)} inner loop{'s' if len(holes) > 1 else ''} "
