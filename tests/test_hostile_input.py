@@ -196,6 +196,94 @@ def test_hostile_grasp_files_are_one_line(tmp_path, line, pattern):
                           r"grasps.jsonl:1: malformed JSON: " + pattern)
 
 
+# -- drawings that expand ------------------------------------------------------------
+
+_SVG = '<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink">{}</svg>'
+
+
+def _fan_svg(levels: int, width: int) -> str:
+    groups = ['<g id="g0"><rect width="1" height="1"/></g>']
+    for k in range(1, levels + 1):
+        groups.append(f'<g id="g{k}">' + f'<use xlink:href="#g{k - 1}"/>' * width + "</g>")
+    return _SVG.format("<defs>" + "".join(groups) + f'</defs><use xlink:href="#g{levels}"/>')
+
+
+@pytest.mark.parametrize("body,pattern", [
+    # 10^10 rects from 2 kB: refused before svgelements copies anything.
+    (_fan_svg(10, 10), r"the drawing expands to more than 1000000 elements once <use> "
+                       r"references are copied \(<g id=\"g\d+\"> alone has \d+"),
+    ('<g id="a"><rect width="1" height="1"/><use xlink:href="#a"/></g>',
+     r'<use href="#a"> refers to <g id="a">, which contains it: a <use> cycle'),
+    ('<use id="u" href="#v"/><use id="v" href="#u"/>', r"which contains it: a <use> cycle"),
+    ("<g>" * 3000 + '<rect width="1" height="1"/>' + "</g>" * 3000,
+     r"elements are nested more than 500 deep"),
+])
+def test_svg_expansion_is_measured_before_it_is_made(tmp_path, body, pattern):
+    path = tmp_path / "fan.svg"
+    path.write_text(body if body.startswith("<svg") else _SVG.format(body))
+    assert_one_line_error(timed_cli("info", str(path)), pattern)
+
+
+def test_svg_uses_under_the_limit_are_expanded(tmp_path):
+    # 3 levels of 10: a thousand copies of the rect, all read (and refused as separate
+    # outlines, which counts them).
+    path = tmp_path / "fan.svg"
+    path.write_text(_fan_svg(3, 10))
+    assert_one_line_error(timed_cli("info", str(path)), r": 1000 separate outlines")
+
+
+def _dxf(tmp_path, build) -> str:
+    ezdxf = pytest.importorskip("ezdxf")
+    doc = ezdxf.new()
+    build(doc)
+    path = tmp_path / "part.dxf"
+    doc.saveas(path)
+    return str(path)
+
+
+def _dxf_fan(doc):
+    b = doc.blocks.new("B0")
+    b.add_lwpolyline([(0, 0), (1, 0), (1, 1)], close=True)
+    for k in range(1, 9):
+        b = doc.blocks.new(f"B{k}")
+        for i in range(10):
+            b.add_blockref(f"B{k - 1}", (2 * i, 0))
+    doc.modelspace().add_blockref("B8", (0, 0))
+
+
+def _dxf_minsert(doc):
+    doc.blocks.new("B0").add_lwpolyline([(0, 0), (1, 0), (1, 1)], close=True)
+    grid = doc.modelspace().add_blockref("B0", (0, 0))
+    grid.dxf.row_count = grid.dxf.column_count = 100_000
+    grid.dxf.row_spacing = grid.dxf.column_spacing = 2
+
+
+def _dxf_cycle(doc):
+    a, b = doc.blocks.new("A"), doc.blocks.new("B")
+    a.add_blockref("B", (0, 0))
+    b.add_blockref("A", (0, 0))
+    b.add_lwpolyline([(0, 0), (1, 0), (1, 1)], close=True)
+    doc.modelspace().add_blockref("A", (0, 0))
+
+
+def _dxf_deep(doc):
+    doc.blocks.new("B0").add_lwpolyline([(0, 0), (1, 0), (1, 1)], close=True)
+    for k in range(1, 40):
+        doc.blocks.new(f"B{k}").add_blockref(f"B{k - 1}", (0, 0))
+    doc.modelspace().add_blockref("B39", (0, 0))
+
+
+@pytest.mark.parametrize("build,pattern", [
+    (_dxf_fan, r'INSERT \(handle \w+\) of block "B8" expands to 100000000 entities: model '
+               r"space would hold more than 1000000"),
+    (_dxf_minsert, r'of block "B0" expands to 10000000000 entities'),
+    (_dxf_cycle, r'block "A" -> "B" -> "A" inserts itself'),
+    (_dxf_deep, r"blocks nested more than 32 deep"),
+])
+def test_dxf_expansion_is_measured_before_it_is_made(tmp_path, build, pattern):
+    assert_one_line_error(timed_cli("info", _dxf(tmp_path, build)), pattern)
+
+
 # -- validation in n log n ------------------------------------------------------------
 
 def test_a_large_star_validates_quickly():

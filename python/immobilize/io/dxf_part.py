@@ -67,6 +67,12 @@ _IGNORED = frozenset({
     "PDFUNDERLAY", "DWFUNDERLAY", "DGNUNDERLAY", "OLE2FRAME", "XLINE", "RAY",
 })
 _SPLINE_FRAME_CONTROL_POINT = 16
+#: Entities of model space once every INSERT (and MINSERT grid) is expanded. Eight
+#: nested blocks of ten INSERTs each are 10^8 entities from a small file; the count is
+#: made on the block table first, without expanding anything.
+MAX_DXF_ENTITIES = 1_000_000
+#: Blocks nested in blocks, deeper than this, are refused.
+MAX_DXF_BLOCK_DEPTH = 32
 _FULL_TURN = 2 * math.pi
 
 
@@ -122,10 +128,54 @@ def read_dxf_part(path: str | os.PathLike, *, flatten: float | None = None,
     units = INSUNITS.get(code) if isinstance(code, int) else None
     reader = _Reader(flatten, units)
     with outline_errors(name):
+        _check_expansion(doc)
         for entity in doc.modelspace():
             reader.entity(entity)
     return polygon_from_pieces(name, reader.pieces, units, contour=contour,
                                join_tolerance=join_tolerance)
+
+
+def _check_expansion(doc) -> None:
+    """Refuse a drawing whose INSERTs expand to too many entities, nest too deeply or
+    insert a block into itself; before ezdxf expands anything. Each block's size is
+    measured once."""
+    sizes: dict[str, int] = {}
+
+    def block_size(name: str, path: list[str]) -> int:
+        if name in sizes:
+            return sizes[name]
+        if name in path:
+            chain = " -> ".join(f'"{b}"' for b in path[path.index(name):] + [name])
+            raise OutlineError(f"block {chain} inserts itself")
+        if len(path) >= MAX_DXF_BLOCK_DEPTH:
+            raise OutlineError(f'blocks nested more than {MAX_DXF_BLOCK_DEPTH} deep (at block "{name}")')
+        block = doc.blocks.get(name)
+        total = 0 if block is None else entities_size(block, path + [name])
+        sizes[name] = total
+        return total
+
+    def entities_size(entities, path: list[str]) -> int:
+        total = 0
+        for e in entities:
+            if e.dxftype() == "INSERT":
+                total += max(1, e.mcount) * block_size(e.dxf.name, path)
+            else:
+                total += 1
+        return total
+
+    total = 0
+    for e in doc.modelspace():
+        if e.dxftype() != "INSERT":
+            total += 1
+            continue
+        inserted = max(1, e.mcount) * block_size(e.dxf.name, [])
+        total += inserted
+        if total > MAX_DXF_ENTITIES:
+            raise OutlineError(
+                f'INSERT (handle {e.dxf.handle}) of block "{e.dxf.name}" expands to {inserted} '
+                f"entities: model space would hold more than {MAX_DXF_ENTITIES}")
+    if total > MAX_DXF_ENTITIES:
+        raise OutlineError(f"model space holds more than {MAX_DXF_ENTITIES} entities")
 
 
 class _Reader:
@@ -155,8 +205,8 @@ class _Reader:
         handler(e, where, depth)
 
     def _insert(self, e, where: str, depth: int) -> None:
-        if depth > 32:
-            raise OutlineError(f"{where}: blocks nested more than 32 deep")
+        if depth > MAX_DXF_BLOCK_DEPTH:   # measured by _check_expansion; kept as a guard
+            raise OutlineError(f"{where}: blocks nested more than {MAX_DXF_BLOCK_DEPTH} deep")
         inserts = list(e.multi_insert()) if e.mcount > 1 else [e]
         for insert in inserts:
             for child in insert.virtual_entities():

@@ -72,6 +72,15 @@ _CURVE_NAMES = {"CubicBezier": ("C", "S", "cubic Bézier"),
                 "QuadraticBezier": ("Q", "T", "quadratic Bézier"),
                 "Arc": ("A", "A", "elliptical arc")}
 
+#: Elements of the drawing once every ``<use>`` is expanded (svgelements copies each
+#: referenced subtree). Ten nested groups of ten ``<use>`` each are 10^10 elements from a
+#: 2 kB file; the count is made on the XML tree first, without expanding anything.
+MAX_SVG_ELEMENTS = 1_000_000
+#: Nesting depth of elements, ``<use>`` expansions included (svgelements and the XML
+#: writer recurse per level).
+MAX_SVG_DEPTH = 500
+_XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
+
 
 def _svgelements(name: str):
     return require("svgelements", name, "SVG")
@@ -130,6 +139,7 @@ def read_svg_part(path: str | os.PathLike, *, flatten: float | None = None,
     if _local(root.tag) != "svg":
         raise PartFileError(name, f"not an SVG document: the root element is <{_local(root.tag)}>")
     with outline_errors(name):
+        _check_expansion(root)
         sx, sy, units = _root_frame(root, se)
     # The root viewport is applied here (exactly), not by svgelements (which rounds
     # 1/25.4): give it the document without the root's frame attributes.
@@ -143,6 +153,72 @@ def read_svg_part(path: str | os.PathLike, *, flatten: float | None = None,
         pieces = _pieces(document, se, sx, sy, units, flatten)
     return polygon_from_pieces(name, pieces, units, contour=contour,
                                join_tolerance=join_tolerance)
+
+
+def _check_expansion(root) -> None:
+    """Refuse a document that expands to too many elements, nests too deeply, or whose
+    ``<use>`` refers to an element containing it; before svgelements expands anything.
+
+    One depth-first pass over the XML tree, iterative, with the size and depth of each
+    element's expansion memoised, so a shared subtree is measured once.
+    """
+    ids: dict[str, ET.Element] = {}
+    for element in root.iter():
+        key = element.get("id")
+        if key is not None:
+            ids.setdefault(key, element)
+
+    def parts(element):
+        kids = [k for k in element if isinstance(k.tag, str)]
+        if _local(element.tag) == "use":
+            ref = (element.get("href") or element.get(_XLINK_HREF) or "").strip()
+            target = ids.get(ref[1:]) if ref.startswith("#") else None
+            if target is not None:
+                kids.append(target)
+        return kids
+
+    measured: dict[ET.Element, tuple[int, int]] = {}   # element -> (elements, depth)
+    open_: set[ET.Element] = set()   # on the current path
+    stack: list[tuple[ET.Element, bool]] = [(root, False)]
+    while stack:
+        element, finished = stack.pop()
+        if finished:
+            open_.discard(element)
+            count, depth = 1, 0
+            for kid in parts(element):
+                c, d = measured[kid]
+                count += c
+                depth = max(depth, d)
+            measured[element] = (count, depth + 1)
+            if count > MAX_SVG_ELEMENTS:
+                raise OutlineError(
+                    f"the drawing expands to more than {MAX_SVG_ELEMENTS} elements once "
+                    f"<use> references are copied ({_label_of(element)} alone has {count}"
+                    f"{'' if count < 10**12 else ' or more'})")
+            if depth + 1 > MAX_SVG_DEPTH:
+                raise OutlineError(f"elements are nested more than {MAX_SVG_DEPTH} deep "
+                                   f"(<use> references included), at {_label_of(element)}")
+            continue
+        if element in measured:
+            continue
+        open_.add(element)
+        stack.append((element, True))
+        for kid in parts(element):
+            if kid in open_:
+                raise OutlineError(
+                    f"{_label_of(element)} refers to {_label_of(kid)}, which contains it: "
+                    "a <use> cycle")
+            if kid not in measured:
+                stack.append((kid, False))
+
+
+def _label_of(element) -> str:
+    tag = _local(element.tag)
+    key = element.get("id")
+    if key is not None:
+        return f'<{tag} id="{key}">'
+    ref = element.get("href") or element.get(_XLINK_HREF)
+    return f'<{tag} href="{ref}">' if ref is not None else f"<{tag}>"
 
 
 def _local(tag: str) -> str:
