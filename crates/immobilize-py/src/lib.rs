@@ -326,7 +326,7 @@ impl Polygon {
         immobilize::closure::validate_fingers(&self.inner, &fs).map_err(|e| grasp_error(py, &e, None))?;
         let ws = WrenchSet::new(&self.inner, &fs, mu.as_ref());
         let rows: Vec<Vec<String>> =
-            ws.exact().iter().map(|w| w.iter().map(|x| x.to_fraction_string()).collect()).collect();
+            ws.exact_in_part_units(&self.inner).iter().map(|w| w.iter().map(|x| x.to_fraction_string()).collect()).collect();
         PyList::new(py, rows)
     }
 }

@@ -3,7 +3,7 @@
 use super::region::placement_margin;
 use super::positive_span::{positive_span, spans, Separator};
 use super::second_order::{self, SecondOrderMethod};
-use crate::kernel::{Dyadic, ExactParam, Sign};
+use crate::kernel::{primitive_direction, Dyadic, ExactParam, Sign};
 use crate::part::{validate_fingers, Finger, FingerError, Part, Polygon};
 use crate::wrench::WrenchSet;
 
@@ -69,7 +69,16 @@ pub fn check_valid_grasp(
     opts: CheckOptions,
 ) -> GraspVerdict {
     let ws = WrenchSet::new(part, fingers, None);
-    let cert = |sep: &Separator, ws: &WrenchSet| if opts.certificates { Some(sep.vector(ws)) } else { None };
+    // The wrenches are the working frame's (torques times 2^-scale): the part's
+    // certificate has its torque component scaled back, then made primitive again.
+    let cert = |sep: &Separator, ws: &WrenchSet| {
+        if opts.certificates {
+            let [x, y, z] = sep.vector(ws);
+            Some(primitive_direction(&[x, y, z.mul_pow2(-i64::from(part.scale()))]))
+        } else {
+            None
+        }
+    };
     let decide = |ws: &WrenchSet| -> (bool, Option<[Dyadic; 3]>) {
         if opts.certificates {
             match positive_span(ws) {
@@ -98,7 +107,7 @@ pub fn check_valid_grasp(
         let (ok, how) = second_order::immobile(&ws);
         (Some(ok), Some(how))
     };
-    let margin = if opts.margin && form_closure { Some(placement_margin(part, fingers)) } else { None };
+    let margin = if opts.margin && form_closure { Some(part.to_part_length(placement_margin(part, fingers))) } else { None };
     GraspVerdict {
         form_closure,
         form_certificate,

@@ -133,12 +133,12 @@ pub(crate) struct Model {
 }
 
 pub(crate) fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, f64)>>) -> Model {
-    let b = part.bbox();
+    let b = part.working_bbox();
     let centre = [0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])];
     let up = part.sigma() > 0.0;
     let n = part.len();
     let normal = |e: usize| {
-        let (a, b) = part.edge(e);
+        let (a, b) = part.working_edge(e);
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         if up {
             [-dy, dx]
@@ -152,7 +152,7 @@ pub(crate) fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, 
     for (k, f) in features.iter().enumerate() {
         match *f {
             Feature::Edge(e) => {
-                let (a, bb) = part.edge(e);
+                let (a, bb) = part.working_edge(e);
                 let nv = normal(e);
                 let (ta, tb) = (torque(a, nv), torque(bb, nv));
                 let len = patch_length(part, e);
@@ -161,7 +161,7 @@ pub(crate) fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, 
                 items.push(ItemF { owner: k, edge: true, tau: lo });
             }
             Feature::Vertex(v) => {
-                let p = part.vertex(v);
+                let p = part.working_vertex(v);
                 for e in [(v + n - 1) % n, v] {
                     items.push(ItemF { owner: k, edge: false, tau: torque(p, normal(e)) });
                 }
@@ -173,7 +173,7 @@ pub(crate) fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, 
 
 /// Arc length of edge `e` as the patch grid uses it: `sqrt(dx*dx + dy*dy)` in doubles.
 pub fn patch_length(part: &Polygon, e: usize) -> f64 {
-    let (a, b) = part.edge(e);
+    let (a, b) = part.working_edge(e);
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     (dx * dx + dy * dy).sqrt()
 }
@@ -192,7 +192,7 @@ pub fn placement_margin(part: &Polygon, fingers: &[Finger]) -> f64 {
         })
         .collect();
     let m = model(part, &features, Flags::new(part, &features).weights());
-    let mut cap = part.diameter_bound();
+    let mut cap = part.working_diameter();
     // Arc position of each edge finger from its low-torque end.
     let mut pos = vec![0.0; fingers.len()];
     for (k, f) in fingers.iter().enumerate() {
@@ -200,7 +200,7 @@ pub fn placement_margin(part: &Polygon, fingers: &[Finger]) -> f64 {
             let tv = t.value();
             let x = if e.low_at_start { tv } else { 1.0 - tv };
             pos[k] = x * e.len;
-            cap = cap.min(tv.min(1.0 - tv) * part.edge_length(*edge));
+            cap = cap.min(tv.min(1.0 - tv) * part.working_edge_length(*edge));
         }
     }
     let (mut rneg, mut rpos) = (0.0f64, 0.0f64);

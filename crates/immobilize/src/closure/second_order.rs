@@ -317,7 +317,7 @@ pub fn csu_condition(part: &Polygon, fingers: &[Finger], ws: &WrenchSet) -> Opti
     // 2x2 cross products) and the open inner half-planes n_i.(x - a_i) > 0 meet.
     let sigma = part.sigma();
     let nrm = |i: usize| -> ([Dyadic; 2], Dyadic) {
-        let (a, b) = part.edge(edges[i]);
+        let (a, b) = part.working_edge(edges[i]);
         let ax = Dyadic::from_f64(a[0]);
         let ay = Dyadic::from_f64(a[1]);
         let dx = Dyadic::from_f64(b[0]).sub(&ax);

@@ -142,6 +142,14 @@ impl Dyadic {
         }
     }
 
+    /// `self * 2^k`, exactly.
+    pub fn mul_pow2(&self, k: i64) -> Dyadic {
+        if self.mant.is_zero() {
+            return self.clone();
+        }
+        Dyadic { mant: self.mant.clone(), exp: self.exp + k }
+    }
+
     /// Mantissa and exponent (`value = mant * 2^exp`).
     pub fn parts(&self) -> (&BigInt, i64) {
         (&self.mant, self.exp)

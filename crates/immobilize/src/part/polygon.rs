@@ -1,9 +1,23 @@
-//! Simple polygons: validation, orientation, concave vertices.
+//! Simple polygons: validation, orientation, concave vertices, the working frame.
 //!
 //! Validation decides everything exactly: repeated vertices by comparing doubles,
 //! self-intersections with Shewchuk's orientation predicate. Vertices stay in file order;
 //! the orientation is a sign that flips the inward normals, so every index a user sees
 //! is the one in their file.
+//!
+//! **The working frame.** Every routine reads the part scaled by an exact power of two,
+//! `2^-scale`, chosen so that the largest coordinate lies in `[1, 2)`
+//! ([`Polygon::scale`]). Exact decisions do not change under a positive scaling; the
+//! constructions in doubles (margins, regions, meets, patch grids) then see the same
+//! numbers for `P` and `P * 2^k`, so they neither overflow at `2^1000` nor underflow at
+//! `2^-1000`, and their results are the same up to the factor `2^k`, bit for bit.
+//! The `working_*` accessors ([`Polygon::working_vertex`], [`Polygon::working_edge`], ...)
+//! read that frame; [`Polygon::vertices`], [`Polygon::vertex`], [`Polygon::bbox`] and
+//! [`Polygon::edge_length`] give the part as given, and [`Polygon::to_part_length`] turns
+//! a working length into the part's unit (records are converted before they leave the
+//! engine: margins, meets, certificates; patch lengths go in the other way).
+//! A part whose coordinates span more than the doubles' range (one so large and another
+//! so small that scaling would round it) keeps `scale = 0`.
 
 use super::{Feature, Finger, FingerError, Part};
 use crate::kernel::{dot_diff_sign, orient2d, Approx, Dyadic, Ring, Sign};
@@ -55,7 +69,11 @@ impl std::error::Error for PolygonError {}
 /// A simple polygon with validated vertices in file order.
 #[derive(Clone, Debug)]
 pub struct Polygon {
+    /// The vertices in the working frame: `given * 2^-scale`, exactly.
     vertices: Vec<[f64; 2]>,
+    /// The vertices as given.
+    given: Vec<[f64; 2]>,
+    scale: i32,
     orientation: Orientation,
     /// `concave[i]`: vertex i is reflex (interior angle > pi).
     concave: Vec<bool>,
@@ -98,7 +116,23 @@ impl Polygon {
                 Sign::Positive => {}
             }
         }
-        Ok(Polygon { vertices, orientation, concave, straight })
+        let scale = working_scale(&vertices);
+        let working = if scale == 0 { vertices.clone() } else { vertices.iter().map(|v| [pow2(v[0], -scale), pow2(v[1], -scale)]).collect() };
+        Ok(Polygon { vertices: working, given: vertices, scale, orientation, concave, straight })
+    }
+
+    /// The exponent of the working frame: routines read the part times `2^-scale`.
+    pub fn scale(&self) -> i32 {
+        self.scale
+    }
+    /// A length of the working frame in the part's unit (`x * 2^scale`, exact unless it
+    /// overflows).
+    pub fn to_part_length(&self, x: f64) -> f64 {
+        pow2(x, self.scale)
+    }
+    /// A length in the part's unit in the working frame (`x * 2^-scale`).
+    pub fn to_working_length(&self, x: f64) -> f64 {
+        pow2(x, -self.scale)
     }
 
     pub fn len(&self) -> usize {
@@ -107,15 +141,29 @@ impl Polygon {
     pub fn is_empty(&self) -> bool {
         self.vertices.is_empty()
     }
+    /// The vertices as given (in the part's unit).
     pub fn vertices(&self) -> &[[f64; 2]] {
+        &self.given
+    }
+    /// The vertices in the working frame (see the module doc).
+    pub fn working_vertices(&self) -> &[[f64; 2]] {
         &self.vertices
     }
+    /// Vertex `v<i>` as given (indices modulo the length).
     pub fn vertex(&self, i: usize) -> [f64; 2] {
-        self.vertices[i % self.vertices.len()]
+        self.given[i % self.given.len()]
     }
-    /// The endpoints of edge `e<i>`.
+    /// The endpoints of edge `e<i>` as given.
     pub fn edge(&self, i: usize) -> ([f64; 2], [f64; 2]) {
         (self.vertex(i), self.vertex(i + 1))
+    }
+    /// Vertex `v<i>` in the working frame (what every routine reads).
+    pub fn working_vertex(&self, i: usize) -> [f64; 2] {
+        self.vertices[i % self.vertices.len()]
+    }
+    /// The endpoints of edge `e<i>` in the working frame.
+    pub fn working_edge(&self, i: usize) -> ([f64; 2], [f64; 2]) {
+        (self.working_vertex(i), self.working_vertex(i + 1))
     }
     pub fn orientation(&self) -> Orientation {
         self.orientation
@@ -141,31 +189,78 @@ impl Polygon {
     /// Every edge axis-parallel.
     pub fn is_rectilinear(&self) -> bool {
         (0..self.len()).all(|i| {
-            let (a, b) = self.edge(i);
+            let (a, b) = self.working_edge(i);
             a[0] == b[0] || a[1] == b[1]
         })
     }
-    /// `[xmin, ymin, xmax, ymax]`.
+    /// `[xmin, ymin, xmax, ymax]` as given.
     pub fn bbox(&self) -> [f64; 4] {
-        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-        for v in &self.vertices {
-            b[0] = b[0].min(v[0]);
-            b[1] = b[1].min(v[1]);
-            b[2] = b[2].max(v[0]);
-            b[3] = b[3].max(v[1]);
-        }
-        b
+        bounding_box(&self.given)
     }
-    /// Euclidean edge length (a construction, rounded).
+    /// Euclidean edge length as given (a construction, rounded).
     pub fn edge_length(&self, i: usize) -> f64 {
         let (a, b) = self.edge(i);
         (b[0] - a[0]).hypot(b[1] - a[1])
     }
-    /// Length of the bounding-box diagonal (a construction, rounded).
-    pub fn diameter_bound(&self) -> f64 {
-        let b = self.bbox();
+    /// `[xmin, ymin, xmax, ymax]` in the working frame.
+    pub fn working_bbox(&self) -> [f64; 4] {
+        bounding_box(&self.vertices)
+    }
+    /// Euclidean edge length in the working frame (a construction, rounded).
+    pub fn working_edge_length(&self, i: usize) -> f64 {
+        let (a, b) = self.working_edge(i);
+        (b[0] - a[0]).hypot(b[1] - a[1])
+    }
+    /// Length of the bounding-box diagonal in the working frame (a construction, rounded).
+    pub fn working_diameter(&self) -> f64 {
+        let b = self.working_bbox();
         (b[2] - b[0]).hypot(b[3] - b[1])
     }
+}
+
+fn bounding_box(vertices: &[[f64; 2]]) -> [f64; 4] {
+    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    for v in vertices {
+        b[0] = b[0].min(v[0]);
+        b[1] = b[1].min(v[1]);
+        b[2] = b[2].max(v[0]);
+        b[3] = b[3].max(v[1]);
+    }
+    b
+}
+
+/// `x * 2^k`, in steps that never overflow or underflow on the way (exact whenever the
+/// result is a normal double, or a subnormal one that keeps every bit).
+pub(crate) fn pow2(mut x: f64, mut k: i32) -> f64 {
+    while k != 0 && x != 0.0 && x.is_finite() {
+        let step = k.clamp(-1000, 1000);
+        x *= 2f64.powi(step);
+        k -= step;
+    }
+    x
+}
+
+/// `floor(log2 |x|)` of a finite non-zero double.
+fn exponent(x: f64) -> i32 {
+    let bits = x.abs().to_bits();
+    let biased = (bits >> 52) as i32;
+    if biased > 0 {
+        biased - 1023
+    } else {
+        (63 - bits.leading_zeros() as i32) - 1074
+    }
+}
+
+/// The scale that puts the largest coordinate in `[1, 2)`, or 0 when scaling would
+/// round some coordinate (a part spanning the whole range of doubles).
+fn working_scale(vertices: &[[f64; 2]]) -> i32 {
+    let big = vertices.iter().flat_map(|v| [v[0].abs(), v[1].abs()]).fold(0.0f64, f64::max);
+    if big == 0.0 {
+        return 0;
+    }
+    let s = exponent(big);
+    let exact = vertices.iter().flat_map(|v| [v[0], v[1]]).all(|c| pow2(pow2(c, -s), s) == c);
+    if exact { s } else { 0 }
 }
 
 /// Grasps of more fingers than this are refused (the O(m^3) tests stay instant).

@@ -33,7 +33,7 @@ pub(crate) fn normals<R: Ring>(part: &Polygon, features: &[Feature]) -> Vec<Norm
     let nverts = part.len();
     let sigma = part.sigma();
     let line = |i: usize| -> ([R; 2], R, R) {
-        let (a, b) = part.edge(i);
+        let (a, b) = part.working_edge(i);
         let (ax, ay) = (R::from_f64(a[0]), R::from_f64(a[1]));
         let (bx, by) = (R::from_f64(b[0]), R::from_f64(b[1]));
         let dx = bx.sub(&ax);
@@ -53,7 +53,7 @@ pub(crate) fn normals<R: Ring>(part: &Polygon, features: &[Feature]) -> Vec<Norm
                 out.push(Normal { n, lo, hi, owner: k, edge: true, line: i });
             }
             Feature::Vertex(v) => {
-                let p = part.vertex(v);
+                let p = part.working_vertex(v);
                 let (px, py) = (R::from_f64(p[0]), R::from_f64(p[1]));
                 for e in [(v + nverts - 1) % nverts, v] {
                     let (n, _, _) = line(e);

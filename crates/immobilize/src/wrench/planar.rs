@@ -131,15 +131,15 @@ impl WrenchSet {
         for (k, f) in fingers.iter().enumerate() {
             match f {
                 Finger::Edge { edge, t } => {
-                    let (a, b) = part.edge(*edge);
+                    let (a, b) = part.working_edge(*edge);
                     push(a, b, PointOfApplication::OnEdge(t.clone()), k);
                 }
                 Finger::Vertex { vertex } => {
                     let n = part.len();
-                    let v = part.vertex(*vertex);
-                    let (pa, pb) = part.edge((*vertex + n - 1) % n);
+                    let v = part.working_vertex(*vertex);
+                    let (pa, pb) = part.working_edge((*vertex + n - 1) % n);
                     push(pa, pb, PointOfApplication::At(v), k);
-                    let (na, nb) = part.edge(*vertex);
+                    let (na, nb) = part.working_edge(*vertex);
                     push(na, nb, PointOfApplication::At(v), k);
                 }
             }
@@ -163,9 +163,17 @@ impl WrenchSet {
         &self.gens
     }
 
-    /// Exact generator values (rescaled by positive factors).
+    /// Exact generator values (rescaled by positive factors), in the part's working
+    /// frame ([`Polygon::scale`]: forces times `2^-scale`, torques times `4^-scale`).
     pub fn exact(&self) -> &[[Dyadic; 3]] {
         self.exact.get_or_init(|| self.gens.iter().map(|g| g.source.eval::<Dyadic>()).collect())
+    }
+
+    /// [`WrenchSet::exact`] in the part's own coordinates (forces times `2^scale`, torques
+    /// times `4^scale`), for users who read the wrenches.
+    pub fn exact_in_part_units(&self, part: &Polygon) -> Vec<[Dyadic; 3]> {
+        let s = i64::from(part.scale());
+        self.exact().iter().map(|[x, y, z]| [x.mul_pow2(s), y.mul_pow2(s), z.mul_pow2(2 * s)]).collect()
     }
 
     /// Exact sign of `det(w_i, w_j, w_k)`: a static error bound first, then the

@@ -78,6 +78,25 @@ fn by_type(rows: &[Grasp]) -> Counts {
     counts
 }
 
+/// The working frame at the engine's surface ([`Polygon::scale`]): lengths in a query go
+/// in, lengths in a record come out, in the part's unit.
+impl Polygon {
+    fn ranked(&self, o: FormOptions, r: crate::query::Rank, progress: Progress<'_>) -> io::Result<Vec<Grasp>> {
+        let r = crate::query::Rank { min_margin: self.to_working_length(r.min_margin), ..r };
+        let mut out = regions::rank::ranked(self, o, r, progress)?;
+        for g in &mut out {
+            if let Some(region) = g.region.take() {
+                g.region = Some(Box::new(self.region_in_part_units(*region)));
+            }
+        }
+        Ok(out)
+    }
+
+    fn region_in_part_units(&self, r: Region) -> Region {
+        Region { margin: self.to_part_length(r.margin), ..r }
+    }
+}
+
 impl Enumerate for Polygon {
     type Grasp = Grasp;
 
@@ -87,7 +106,7 @@ impl Enumerate for Polygon {
             Job::Force(o) => force::count(self, &o, progress),
             Job::SecondOrder(o) => second_order::count(self, o, progress),
             Job::Sampled(o, k, seed) => Ok(by_type(&form::sample(self, o, k, seed, progress)?)),
-            Job::Ranked(o, r) => Ok(by_type(&regions::rank::ranked(self, o, r, progress)?)),
+            Job::Ranked(o, r) => Ok(by_type(&self.ranked(o, r, progress)?)),
         }
     }
 
@@ -105,7 +124,7 @@ impl Enumerate for Polygon {
 
     fn grasps(&self, q: &Query, emit: &mut dyn FnMut(&[Grasp]) -> io::Result<()>, progress: Progress<'_>) -> io::Result<()> {
         match Job::of(q)? {
-            Job::Ranked(o, r) => regions::rank::ranked(self, o, r, progress)?.chunks(CHUNK).try_for_each(emit),
+            Job::Ranked(o, r) => self.ranked(o, r, progress)?.chunks(CHUNK).try_for_each(emit),
             Job::Sampled(o, k, seed) => form::sample(self, o, k, seed, progress)?.chunks(CHUNK).try_for_each(emit),
             Job::Form(o) => form::batches(self, o, emit, progress),
             Job::Force(o) => force::batches(self, &o, emit, progress),
@@ -184,7 +203,7 @@ impl Regions for Polygon {
         if features.len() > MAX_REGION_FEATURES {
             return Err(QueryError::Invalid(format!("{} features: at most {MAX_REGION_FEATURES}", features.len())));
         }
-        Ok(combination::region::best_region(self, features, 0.0))
+        Ok(combination::region::best_region(self, features, 0.0).map(|r| self.region_in_part_units(r)))
     }
 
     fn region_holds(&self, features: &[Feature], intervals: &[Option<Interval>]) -> Result<bool, QueryError> {

@@ -17,7 +17,7 @@ pub(crate) struct Span {
 /// open interval along its own direction (y for E and W, x for N and S).
 pub(crate) fn edge_class(part: &Polygon, i: usize) -> (u8, Span) {
     let sigma = part.sigma();
-    let (a, b) = part.edge(i);
+    let (a, b) = part.working_edge(i);
     if a[0] == b[0] {
         // vertical: inward normal sigma (-dy, 0)
         let span = Span { lo: a[1].min(b[1]), hi: a[1].max(b[1]), edge: i };
@@ -103,7 +103,7 @@ impl RectModel {
             let (before, after) = (edges[(v + n - 1) % n].0, edges[v].0);
             let ew = if before <= W { before } else { after };
             let ns = if before >= N { before } else { after };
-            let [x, y] = part.vertex(v);
+            let [x, y] = part.working_vertex(v);
             vertices[v] = Some((ew, y, ns, x));
         }
         Some(RectModel { edges, vertices })
@@ -272,7 +272,7 @@ impl RectModel {
     }
 
     /// Exactly: do the fingers of `ms` (a multiset, at most four entries), the edge
-    /// fingers at parameter `ts[i]` of `part.edge(e)` (exact doubles, the records' `t`),
+    /// fingers at parameter `ts[i]` of `part.working_edge(e)` (exact doubles, the records' `t`),
     /// hold the part in form closure? The contacts are points, so this is [`decide`] on
     /// their coordinates: an edge finger's is `a + t (b - a)`, a rational, filtered here.
     /// `None` when the filter cannot order two contacts on one axis; the caller then
@@ -322,7 +322,7 @@ impl RectModel {
         for (i, &f) in ms.iter().enumerate() {
             if let Feature::Edge(e) = f {
                 let k = edge_at[i];
-                let (a, b) = part.edge(e);
+                let (a, b) = part.working_edge(e);
                 let axis = if c[k].0 <= W { 1 } else { 0 };
                 let p = place(a[axis], b[axis], ts[i])?;
                 at[k] = p;

@@ -232,7 +232,7 @@ fn half_width(part: &Polygon, features: &[Feature], iv: &[Option<Interval>]) -> 
     let mut m = f64::INFINITY;
     for (f, x) in features.iter().zip(iv) {
         if let (Feature::Edge(e), Some((a, b))) = (*f, x) {
-            m = m.min(0.5 * (b - a) * part.edge_length(e));
+            m = m.min(0.5 * (b - a) * part.working_edge_length(e));
         }
     }
     m
@@ -244,13 +244,13 @@ pub fn margin_upper_bound(part: &Polygon, features: &[Feature]) -> f64 {
     let mut m = f64::INFINITY;
     for f in features {
         if let Feature::Edge(e) = *f {
-            m = m.min(0.5 * part.edge_length(e));
+            m = m.min(0.5 * part.working_edge_length(e));
         }
     }
     if m.is_finite() {
         m
     } else {
-        part.diameter_bound()
+        part.working_diameter()
     }
 }
 
@@ -262,7 +262,7 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
     assert!(features.len() <= 8, "at most 8 features");
     if !features.iter().any(|f| matches!(f, Feature::Edge(_))) {
         let iv = vec![None; features.len()];
-        return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.diameter_bound(), exact: None });
+        return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.working_diameter(), exact: None });
     }
     // The exact box tests below share the combination's circuits.
     let flags = Flags::new(part, features);

@@ -129,7 +129,7 @@ impl NormalTable<'_> {
             fingers.push(match f {
                 Feature::Vertex(v) => Finger::Vertex { vertex: v },
                 Feature::Edge(e) => {
-                    let (a, b) = self.part.edge(e);
+                    let (a, b) = self.part.working_edge(e);
                     let axis = if a[0] == b[0] { 1 } else { 0 };
                     let t = (at[i] - a[axis]) / (b[axis] - a[axis]);
                     if !(t > 0.0 && t < 1.0) {
@@ -200,7 +200,7 @@ impl NormalTable<'_> {
             match f {
                 Finger::Edge { edge, t } => {
                     let approx = self.edge_wrench(*edge, t);
-                    let (a, b) = part.edge(*edge);
+                    let (a, b) = part.working_edge(*edge);
                     let source = GeneratorSource {
                         a,
                         b,
@@ -212,10 +212,10 @@ impl NormalTable<'_> {
                     gens.push(Generator { source, approx });
                 }
                 Finger::Vertex { vertex } => {
-                    let p = part.vertex(*vertex);
+                    let p = part.working_vertex(*vertex);
                     for (j, e) in [(*vertex + n - 1) % n, *vertex].into_iter().enumerate() {
                         let x = &self.vertices[*vertex][j];
-                        let (a, b) = part.edge(e);
+                        let (a, b) = part.working_edge(e);
                         let source = GeneratorSource {
                             a,
                             b,
@@ -825,7 +825,7 @@ mod tests {
         let mut checked = 0;
         for seed in 0..40 {
             let Ok(star) = random_star(&mut rng, 5 + seed % 9, false) else { continue };
-            let v: Vec<[f64; 2]> = (0..star.len()).map(|i| star.vertex(i).map(|x| x * 37.1 + 1000.3)).collect();
+            let v: Vec<[f64; 2]> = (0..star.len()).map(|i| star.working_vertex(i).map(|x| x * 37.1 + 1000.3)).collect();
             let v = if seed % 2 == 0 { v } else { v.into_iter().rev().collect() };
             let part = Polygon::new(v).unwrap();
             let table = NormalTable::new(&part);

@@ -246,7 +246,7 @@ impl Table {
     pub(crate) fn new(part: &Polygon, mu: &ExactParam) -> Table {
         let n = part.len();
         let sigma = part.sigma();
-        let bb = part.bbox();
+        let bb = part.working_bbox();
         let centre = [0.5 * (bb[0] + bb[2]), 0.5 * (bb[1] + bb[3])];
         let radius = bb.iter().fold(0.0f64, |r, x| r.max(x.abs())) * std::f64::consts::SQRT_2;
         let mut features: Vec<Feature> = (0..n).map(Feature::Edge).collect();
@@ -273,16 +273,16 @@ impl Table {
         for f in &features {
             match *f {
                 Feature::Edge(e) => {
-                    let (a, b) = part.edge(e);
+                    let (a, b) = part.working_edge(e);
                     for p in [a, b] {
                         corners.push(corner(a, b, p, 1.0));
                         corners.push(corner(a, b, p, -1.0));
                     }
                 }
                 Feature::Vertex(v) => {
-                    let p = part.vertex(v);
+                    let p = part.working_vertex(v);
                     for e in [(v + n - 1) % n, v] {
-                        let (a, b) = part.edge(e);
+                        let (a, b) = part.working_edge(e);
                         corners.push(corner(a, b, p, 1.0));
                         corners.push(corner(a, b, p, -1.0));
                     }
@@ -311,7 +311,7 @@ impl Table {
             })
             .collect();
         let classes = Self::classes(part, &features, &corners, &arcs);
-        let size = part.diameter_bound();
+        let size = part.working_diameter();
         let mut t = Table { features, corners, arcs, classes, radius, size, masks: false };
         t.build_masks();
         t
@@ -341,8 +341,8 @@ impl Table {
             let (ei, ej) = (dir_edges(features[i]), dir_edges(features[j]));
             ei.len() == ej.len()
                 && ei.iter().zip(&ej).all(|(&x, &y)| {
-                    let (a1, b1) = part.edge(x);
-                    let (a2, b2) = part.edge(y);
+                    let (a1, b1) = part.working_edge(x);
+                    let (a2, b2) = part.working_edge(y);
                     same_direction(a1, b1, a2, b2)
                 })
         };

@@ -56,7 +56,7 @@ impl Default for FormOptions {
 
 /// Which edges may carry fingers ([`FormOptions::min_edge_length`]).
 pub(crate) fn allowed_edges(part: &Polygon, min_len: f64) -> Vec<bool> {
-    (0..part.len()).map(|e| min_len <= 0.0 || part.edge_length(e) >= min_len).collect()
+    (0..part.len()).map(|e| min_len <= 0.0 || part.working_edge_length(e) >= min_len).collect()
 }
 
 /// The feature pool: every allowed edge twice, every concave vertex once, in canonical

@@ -298,7 +298,7 @@ mod tests {
             let p = random_part(seed, 8 + (seed as usize % 13));
             let table = NormalTable::new(&p);
             for min_len in [0.0, 0.4] {
-                let allowed: Vec<bool> = (0..p.len()).map(|e| p.edge_length(e) >= min_len).collect();
+                let allowed: Vec<bool> = (0..p.len()).map(|e| p.working_edge_length(e) >= min_len).collect();
                 let Some(tri) = EdgeTriples::new(&table, p.len(), &allowed) else { continue };
                 tried += 1;
                 let (mut d, mut dd) = (0u64, 0u64);

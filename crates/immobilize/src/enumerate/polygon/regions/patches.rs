@@ -6,7 +6,9 @@
 //! monotone along an edge), so the relaxed conditions (the unassigned fingers at their
 //! best patch) cut every dead prefix, and the last finger's holding patches form one
 //! interval, found by binary search with exact signs. Time per combination: the output
-//! plus `O(log K)` exact tests per prefix.
+//! plus `O(log K)` exact tests per prefix. The grid is computed in the working frame
+//! (`eps` and `l_i` both times `2^-scale`), which gives the same `t_k` as the part's own
+//! numbers would (a power of two commutes with rounding) at every scale.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::atomic::Ordering::Relaxed;
@@ -21,7 +23,8 @@ use crate::query::{PatchQuery, QueryError};
 /// Whether the patches of `edges` for patch length `eps` stay within `max` in all: an error
 /// naming the longest edge's count and the bound otherwise, before any grid is built.
 pub(crate) fn check_patches(part: &Polygon, edges: &[usize], eps: f64, max: u64) -> Result<(), QueryError> {
-    let per = |e: usize| (patch_length(part, e) / eps).floor();
+    let working = part.to_working_length(eps);
+    let per = |e: usize| (patch_length(part, e) / working).floor();
     let total: f64 = edges.iter().map(|&e| per(e)).sum();
     if total <= max as f64 {
         return Ok(());
@@ -35,9 +38,18 @@ pub(crate) fn check_patches(part: &Polygon, edges: &[usize], eps: f64, max: u64)
 }
 
 /// The patch grid of edge `e` for patch length `eps`: `t_0 = 0 < t_1 < ... < t_K <= 1`
-/// (see the module docs). Empty when the edge is shorter than `eps`.
+/// (see the module docs), `eps` in the part's unit. Empty when the edge is shorter than
+/// `eps`. The caller has checked the count ([`check_patches`]).
 pub fn patch_grid(part: &Polygon, e: usize, eps: f64) -> Vec<f64> {
+    let eps = part.to_working_length(eps);
     let len = patch_length(part, e);
+    if eps == f64::INFINITY {
+        // Longer than any edge (the working frame overflowed): the one point t = 0.
+        return vec![0.0];
+    }
+    if !(eps > 0.0) {
+        return Vec::new();   // refused by check_patches before any grid is built
+    }
     let t = |k: usize| (k as f64 * eps) / len;
     let mut k = (len / eps).floor().max(0.0) as usize;
     while t(k + 1) <= 1.0 {

@@ -63,7 +63,7 @@ pub(crate) fn ranked(
     let Some(top) = rank.top else {
         return rank_pass(part, opts, rank, floor_len, &mut progress);
     };
-    let mut lengths: Vec<f64> = (0..part.len()).map(|e| part.edge_length(e)).collect();
+    let mut lengths: Vec<f64> = (0..part.len()).map(|e| part.working_edge_length(e)).collect();
     lengths.sort_by(|a, b| b.total_cmp(a));
     let mut take = 16usize;
     loop {

@@ -132,7 +132,7 @@ fn best_regions_hold_and_are_robust_around_their_centre() {
             for (f, iv) in fs.iter().zip(&r.intervals) {
                 if let (Feature::Edge(e), Some((a, b))) = (f, iv) {
                     assert!(*a > 0.0 && *b < 1.0 && a <= b);
-                    assert!(0.5 * (b - a) * part.edge_length(*e) >= r.margin * (1.0 - 1e-12));
+                    assert!(0.5 * (b - a) * part.working_edge_length(*e) >= r.margin * (1.0 - 1e-12));
                 }
             }
             let c = r.centre(&fs);
@@ -174,7 +174,7 @@ fn placement_margin_is_the_radius() {
                     .iter()
                     .map(|f| match f {
                         Finger::Edge { edge, t } => {
-                            let h = d / part.edge_length(*edge);
+                            let h = d / part.working_edge_length(*edge);
                             let (a, b) = (t.value() - h, t.value() + h);
                             if a > 0.0 && b < 1.0 {
                                 Some(Some((a, b)))
@@ -201,7 +201,7 @@ fn placement_margin_is_the_radius() {
 fn patch_search_equals_every_patch_tuple() {
     let mut total = 0u64;
     for (pi, part) in parts().into_iter().enumerate() {
-        let diam = part.diameter_bound();
+        let diam = part.working_diameter();
         for eps in [diam / 5.0, diam / 9.0] {
             let grids: Vec<Vec<f64>> = (0..part.len()).map(|e| patch_grid(&part, e, eps)).collect();
             for fs in minimal(&part) {
@@ -323,7 +323,7 @@ fn masked_enumeration_is_the_filtered_enumeration() {
     let mut cut = 0;
     for part in ps {
         let all = minimal(&part);
-        let mut lens: Vec<f64> = (0..part.len()).map(|e| part.edge_length(e)).collect();
+        let mut lens: Vec<f64> = (0..part.len()).map(|e| part.working_edge_length(e)).collect();
         lens.sort_by(f64::total_cmp);
         for q in [0.25, 0.5, 0.8] {
             let l = lens[(q * lens.len() as f64) as usize];
@@ -338,7 +338,7 @@ fn masked_enumeration_is_the_filtered_enumeration() {
                 let mut want: Vec<Vec<Feature>> = all
                     .iter()
                     .filter(|fs| fs.iter().all(|f| match f {
-                        Feature::Edge(e) => part.edge_length(*e) >= l,
+                        Feature::Edge(e) => part.working_edge_length(*e) >= l,
                         Feature::Vertex(_) => true,
                     }))
                     .cloned()

@@ -28,7 +28,7 @@ impl<'a> Geometry<'a> {
         let ccw = part.sigma() > 0.0;
         let segs = (0..n)
             .map(|i| {
-                let (p, q) = part.edge(i);
+                let (p, q) = part.working_edge(i);
                 if ccw {
                     Seg { a: p, b: q }
                 } else {
@@ -321,7 +321,7 @@ pub(crate) fn lemma65(g: &Geometry<'_>, cv: usize, e: usize) -> bool {
     if e == a || e == b {
         return false;
     }
-    let p = g.part.vertex(v);
+    let p = g.part.working_vertex(v);
     let (sa, sb, se) = (g.segs[a], g.segs[b], g.segs[e]);
     lemma65_eval::<Approx>(p, sa, sb, se)
         .unwrap_or_else(|| lemma65_eval::<Dyadic>(p, sa, sb, se).expect("the exact kernel always decides"))
@@ -367,7 +367,7 @@ impl Geometry<'_> {
     }
 
     pub(crate) fn vpoint(&self, cv: usize) -> [f64; 2] {
-        self.part.vertex(self.verts[cv].0)
+        self.part.working_vertex(self.verts[cv].0)
     }
 
     /// The two points whose normal lines bound the contact's slab (equal for a vertex).

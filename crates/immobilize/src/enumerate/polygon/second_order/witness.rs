@@ -25,7 +25,7 @@ fn ratio(num: &Dyadic, den: &Dyadic) -> ExactParam {
 
 /// The finger on edge `e` (file orientation) at the foot of the rational point `(x/w, y/w)`.
 fn foot(part: &Polygon, e: usize, x: &Dyadic, y: &Dyadic, w: &Dyadic) -> Finger {
-    let (p, q) = part.edge(e);
+    let (p, q) = part.working_edge(e);
     let px = Dyadic::from_f64(p[0]);
     let py = Dyadic::from_f64(p[1]);
     let dx = Dyadic::from_f64(q[0]).sub(&px);
@@ -229,7 +229,7 @@ fn clearance(part: &Polygon, witness: &[Finger]) -> f64 {
     for f in witness {
         if let Finger::Edge { edge, t } = f {
             let t = t.value();
-            c = c.min(t.min(1.0 - t) * part.edge_length(*edge));
+            c = c.min(t.min(1.0 - t) * part.working_edge_length(*edge));
         }
     }
     c
@@ -273,7 +273,7 @@ pub(crate) fn triple_grasp(g: &Geometry<'_>, tr: [usize; 3], witnesses: bool) ->
         .map(|(u, c)| (u[0] * local[0] + u[1] * local[1] - c) / u[0].hypot(u[1]))
         .fold(f64::INFINITY, f64::min)
         .max(0.0);
-    let meet = Meet { via: Via::Concurrent, point, area: region_area(&hp), radius, clearance: clear };
+    let meet = in_part_units(g.part, Meet { via: Via::Concurrent, point, area: region_area(&hp), radius, clearance: clear });
     Grasp { features, redundant: false, witness, meet: Some(Box::new(meet)), region: None }
 }
 
@@ -362,7 +362,20 @@ pub(crate) fn cand_grasp(g: &Geometry<'_>, c: &Cand, form: &[(Vec<Feature>, Vec<
         features,
         redundant: false,
         witness,
-        meet: Some(Box::new(Meet { via, point, area, radius, clearance: clear })),
+        meet: Some(Box::new(in_part_units(g.part, Meet { via, point, area, radius, clearance: clear }))),
         region: None,
+    }
+}
+
+/// A meet built in the working frame, in the part's unit (lengths times `2^scale`,
+/// the area times `4^scale`).
+fn in_part_units(part: &Polygon, m: Meet) -> Meet {
+    let len = |x: f64| part.to_part_length(x);
+    Meet {
+        via: m.via,
+        point: [len(m.point[0]), len(m.point[1])],
+        area: len(len(m.area)),
+        radius: len(m.radius),
+        clearance: len(m.clearance),
     }
 }

@@ -144,13 +144,13 @@ fn placed_fingers_hold_as_the_wrench_test_says() {
         let part = if seed % 2 == 0 {
             base
         } else {
-            let v = (0..base.len()).map(|i| base.vertex(i).map(|x| x * 0.7 + 123.456)).collect();
+            let v = (0..base.len()).map(|i| base.working_vertex(i).map(|x| x * 0.7 + 123.456)).collect();
             Polygon::new(v).unwrap()
         };
         let model = RectModel::new(&part).unwrap();
         let mut pool: Vec<Feature> = (0..part.len()).flat_map(|e| [Feature::Edge(e), Feature::Edge(e)]).collect();
         pool.extend(part.concave_vertices().into_iter().map(Feature::Vertex));
-        let coords: Vec<f64> = (0..part.len()).flat_map(|i| part.vertex(i)).collect();
+        let coords: Vec<f64> = (0..part.len()).flat_map(|i| part.working_vertex(i)).collect();
         let mut all = Vec::new();
         multisets(&pool, 4, 0, &mut Vec::new(), &mut all);
         multisets(&pool, 3, 0, &mut Vec::new(), &mut all);
@@ -162,7 +162,7 @@ fn placed_fingers_hold_as_the_wrench_test_says() {
                     fingers.push(match f {
                         Feature::Vertex(v) => Finger::Vertex { vertex: v },
                         Feature::Edge(e) => {
-                            let (a, b) = part.edge(e);
+                            let (a, b) = part.working_edge(e);
                             let axis = if a[0] == b[0] { 1 } else { 0 };
                             let c = coords[rng.gen_range(0..coords.len())];
                             let mut t = (c - a[axis]) / (b[axis] - a[axis]);
