@@ -9,7 +9,7 @@ DEMO_PART    := examples/bracket.json
 DEMO_GRASP   := --finger v2 --finger e5:0.5 --finger e8:0.5 --mu 0.3
 DEMO_PICTURE := build/demo/bracket.svg
 
-.PHONY: venv build chromium demo test bench clean distclean
+.PHONY: venv build chromium demo test test-full bench clean distclean
 
 venv: $(STAMP)
 
@@ -56,6 +56,13 @@ chromium:
 test: build chromium
 	cargo test --release --workspace
 	$(PY) -m pytest -q
+
+# `test` plus the fuzz suite (tests/fuzz) at a larger budget: 2000 examples per target
+# instead of the 40 that `test` runs (the rest of the suite once, as in `test`).
+test-full: build chromium
+	cargo test --release --workspace
+	$(PY) -m pytest -q --ignore=tests/fuzz
+	FUZZ_EXAMPLES=2000 $(PY) -m pytest -q tests/fuzz
 
 bench: build
 	@if [ -x benchmarks/run.sh ]; then benchmarks/run.sh; \

@@ -35,6 +35,9 @@ def _as_fingers(fingers: Iterable[str | Finger]) -> list[Finger]:
         raise InvalidGraspError(
             f"fingers: expected a list of fingers, got the single finger {str(fingers)!r}; "
             f"write [{str(fingers)!r}]", kind="malformed-finger")
+    if isinstance(fingers, bytes) or not isinstance(fingers, Iterable):
+        raise InvalidGraspError(f"fingers: expected a list of fingers such as ['e0:0.5', 'v3'], "
+                                f"got {fingers!r}"[:200], kind="malformed-finger")
     return [parse_finger(f) for f in fingers]
 
 
@@ -548,6 +551,9 @@ def _fingers_from_core(fingers) -> list[Finger]:
 
 
 def _feature_items(features) -> list[tuple[str, int]]:
+    if isinstance(features, (str, bytes)) or not isinstance(features, Iterable):
+        raise InvalidGraspError(f"features: expected a list of feature names such as "
+                                f"['e0', 'v3'], got {features!r}"[:200], kind="malformed-finger")
     items = []
     for name in features:
         f = parse_finger(name if str(name).startswith("v") else f"{name}:1/2")

@@ -339,7 +339,16 @@ class Polygon(Part):
         ``epsilon``: ``t_k = (k * epsilon) / length`` in doubles, ``length =
         sqrt(dx*dx + dy*dy)``; a last piece shorter than ``epsilon`` is dropped."""
         try:
-            return self._core.patch_grid(int(edge), float(epsilon))
+            index = int(edge)
+        except (TypeError, ValueError, OverflowError):
+            index = None
+        if index is None or isinstance(edge, bool) or not 0 <= index < self.n:
+            # The core takes an unsigned 64-bit index: a negative, huge or non-integer
+            # edge would be an OverflowError or TypeError there.
+            raise InvalidGraspError(f"edge {edge!r}: the part has {self.n} edges, e0 to "
+                                    f"e{self.n - 1}", kind="missing-edge")
+        try:
+            return self._core.patch_grid(index, _epsilon(epsilon))
         except ValueError as e:
             raise InvalidGraspError(str(e), kind="bad-epsilon") from None
 
@@ -477,8 +486,8 @@ def _patch_limit():
 def _epsilon(epsilon) -> float:
     try:
         e = float(epsilon)
-    except (TypeError, ValueError):
-        e = math.nan
+    except (TypeError, ValueError, OverflowError):
+        e = math.nan  # not a number, or an integer beyond the doubles (10**400)
     if not math.isfinite(e) or e <= 0:
         raise InvalidGraspError(f"epsilon = {epsilon!r}: expected a finite patch length > 0",
                                 kind="bad-epsilon")

@@ -79,6 +79,8 @@ MAX_SVG_ELEMENTS = 1_000_000
 #: Nesting depth of elements, ``<use>`` expansions included (svgelements and the XML
 #: writer recurse per level).
 MAX_SVG_DEPTH = 500
+#: Elements outside this namespace (or none) are not SVG.
+SVG_NAMESPACE = "http://www.w3.org/2000/svg"
 _XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
 
 
@@ -138,6 +140,11 @@ def read_svg_part(path: str | os.PathLike, *, flatten: float | None = None,
         raise PartFileError(name, f"malformed XML: {message}", line, col + 1) from None
     if _local(root.tag) != "svg":
         raise PartFileError(name, f"not an SVG document: the root element is <{_local(root.tag)}>")
+    namespace = root.tag[1:].rsplit("}", 1)[0] if root.tag.startswith("{") else None
+    if namespace not in (None, SVG_NAMESPACE):
+        # svgelements would return a bare element without shapes (an AttributeError).
+        raise PartFileError(name, f"not an SVG document: the root <svg> is in the namespace "
+                                  f"{namespace!r}, not {SVG_NAMESPACE!r}")
     with outline_errors(name):
         _check_expansion(root)
         sx, sy, units = _root_frame(root, se)

@@ -11,6 +11,7 @@ same z (it is dropped). WKT carries no unit: the part has none.
 from __future__ import annotations
 
 import os
+import warnings
 
 from immobilize.errors import PartFileError
 from immobilize.io._outline import check_read_options, fmt, polygon_from_rings, require
@@ -63,7 +64,12 @@ def read_wkt_part(path: str | os.PathLike, *, flatten: float | None = None,
     if not text.strip():
         raise PartFileError(name, "empty file: expected a WKT POLYGON")
     try:
-        geometry = shapely.from_wkt(text.strip())
+        with warnings.catch_warnings():
+            # A number beyond the doubles (1e309) reads as inf with numpy's "overflow"
+            # warning, a second line on standard error; the non-finite vertex is refused
+            # below, naming it.
+            warnings.simplefilter("ignore", RuntimeWarning)
+            geometry = shapely.from_wkt(text.strip())
     except shapely.errors.ShapelyError as exc:
         raise PartFileError(name, f"malformed WKT: {' '.join(str(exc).split())}") from None
     kind = geometry.geom_type
