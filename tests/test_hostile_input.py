@@ -28,11 +28,48 @@ BRACKET = str(ROOT / "examples" / "bracket.json")
 QUICK = 30
 
 
+#: Peak resident memory a refusal may take (the CLI alone is about 60 MB).
+MEMORY_MB = 1024
+#: Address space the child may reserve at all, so that a runaway allocation fails in the
+#: child instead of taking the machine (the test then fails on its exit status).
+ADDRESS_SPACE = 16 << 30
+
+
+def _limit_address_space():
+    import resource
+    resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE, ADDRESS_SPACE))
+
+
 def timed_cli(*args: str) -> subprocess.CompletedProcess:
+    """Run the CLI; assert it ends within QUICK seconds and MEMORY_MB of peak memory (the
+    child's own ``ru_maxrss``, from ``wait4``)."""
+    import os
+    import threading
+
     t0 = time.perf_counter()
-    proc = run_cli(*args)
-    assert time.perf_counter() - t0 < QUICK, args
-    return proc
+    child = subprocess.Popen([sys.executable, "-m", "immobilize.cli", *args], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, preexec_fn=_limit_address_space)
+    texts: dict[str, bytes] = {}
+    readers = [threading.Thread(target=lambda k=k, f=f: texts.__setitem__(k, f.read()))
+               for k, f in (("out", child.stdout), ("err", child.stderr))]
+    for r in readers:
+        r.start()
+    while True:
+        pid, status, usage = os.wait4(child.pid, os.WNOHANG)
+        if pid:
+            break
+        if time.perf_counter() - t0 > QUICK:
+            child.kill()
+            os.wait4(child.pid, 0)
+            raise AssertionError(f"more than {QUICK} s: {args}")
+        time.sleep(0.01)
+    child.returncode = os.waitstatus_to_exitcode(status)
+    for r in readers:
+        r.join()
+    peak_mb = usage.ru_maxrss / 1024
+    assert peak_mb < MEMORY_MB, (peak_mb, args)
+    return subprocess.CompletedProcess(child.args, child.returncode, texts["out"].decode(),
+                                       texts["err"].decode())
 
 
 def scaled(tmp_path, k: int) -> str:
