@@ -68,6 +68,18 @@ pub fn key(sorted: &[Feature]) -> u128 {
     sorted.iter().fold(0u128, |acc, &f| acc << 32 | code(f))
 }
 
+/// The sorted multiset of a key ([`key`] backwards: every code is non-zero, so the
+/// number of non-zero 32-bit groups is the length).
+pub fn features_of(key: u128) -> ([Feature; 4], usize) {
+    let mut out = [Feature::Edge(0); 4];
+    let len = (0..4).filter(|&i| (key >> (32 * i)) as u32 != 0).count();
+    for (j, slot) in out[..len].iter_mut().enumerate() {
+        let c = (key >> (32 * (len - 1 - j))) as u32 as usize;
+        *slot = if c % 2 == 1 { Feature::Edge((c - 1) / 2) } else { Feature::Vertex((c - 2) / 2) };
+    }
+    (out, len)
+}
+
 fn wrenches(f: Feature) -> usize {
     match f {
         Feature::Edge(_) => 1,
@@ -102,4 +114,24 @@ pub fn contains_admitted(sorted: &[Feature], set: &KeySet, include_self: bool) -
         }
     }
     false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_decode_to_their_multisets() {
+        let cases: [&[Feature]; 5] = [
+            &[Feature::Edge(0), Feature::Edge(0)],
+            &[Feature::Edge(3), Feature::Vertex(0)],
+            &[Feature::Edge(1), Feature::Edge(7), Feature::Vertex(2)],
+            &[Feature::Edge(5), Feature::Edge(5), Feature::Edge(9), Feature::Vertex(1_000_000)],
+            &[Feature::Vertex(4), Feature::Vertex(8), Feature::Vertex(12)],
+        ];
+        for ms in cases {
+            let (f, len) = features_of(key(ms));
+            assert_eq!(&f[..len], ms);
+        }
+    }
 }

@@ -11,7 +11,7 @@ use crate::enumerate::polygon::combination::NormalTable;
 use crate::grasp::{combination_type, Grasp};
 use crate::part::{Feature, Polygon};
 use crate::search::angular::AngularIndex;
-use super::admitted::{add_extensions, key, ExtMap, KeySet};
+use super::admitted::{add_extensions, features_of, key, ExtMap, KeySet};
 use super::four_edges::{enumerate_four_edges, EdgeTriples};
 use super::item_table::ItemTable;
 use super::rectilinear::cut::RectCut;
@@ -19,7 +19,7 @@ use super::rectilinear::vertex_edges::{rectilinear_vertex_pairs, RectVertexEdges
 use super::rectilinear::vertex_pairs::RectVertexPairEdges;
 use super::rectilinear::vertex_triples::RectVertexTriples;
 use super::rectilinear::{enumerate_rectilinear_four_edges, RectClasses, TripleRoutine};
-use super::walk::{plans, Found, Hit, Walker};
+use super::walk::{plans, Found, Walker};
 
 /// Options of the form-closure enumeration.
 #[derive(Clone, Copy, Debug)]
@@ -302,16 +302,14 @@ fn run_walks(
                 enumerate_four_edges(t, table, false, &mut emit)?;
             }
         }
+        // The minimal combinations of this size, as packed keys (16 bytes each; their
+        // extensions are decoded from the keys once the level is done).
         let mut new_keys: Vec<u128> = Vec::new();
-        let mut new_ext: Vec<Hit> = Vec::new();
         let count_only = k == max && tally.is_some();
         if let Some((model, classes)) = rect_small.filter(|_| k <= 3) {
             let mut take = |ms: &[Feature], redundant: bool| -> std::io::Result<()> {
                 if k < max && !redundant {
-                    let mut features = [Feature::Edge(0); 4];
-                    features[..ms.len()].copy_from_slice(ms);
                     new_keys.push(key(ms));
-                    new_ext.push(Hit { features, len: ms.len() as u8, redundant: false });
                 }
                 emit(Grasp::combination(ms.to_vec(), redundant))
             };
@@ -377,7 +375,6 @@ fn run_walks(
                         let ms = h.features();
                         if k < max && !h.redundant {
                             new_keys.push(key(ms));
-                            new_ext.push(h);
                         }
                         if h.redundant && !opts.include_redundant {
                             continue;
@@ -390,8 +387,9 @@ fn run_walks(
                 }
             }
         }
-        for h in new_ext {
-            add_extensions(&mut ext, h.features());
+        for &k in &new_keys {
+            let (features, len) = features_of(k);
+            add_extensions(&mut ext, &features[..len]);
         }
         admitted.extend(new_keys);
     }

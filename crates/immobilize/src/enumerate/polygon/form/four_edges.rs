@@ -39,24 +39,21 @@ impl EdgeTriples {
             return None;
         }
         use rayon::prelude::*;
-        // Only a < b < c is stored: info[(a*n + b)*n + c].
-        let rows: Vec<Vec<u8>> = (0..n)
-            .into_par_iter()
-            .map(|a| {
-                let mut row = vec![0u8; n * n];
-                if !allowed[a] {
-                    return row;
+        // Only a < b < c is stored: info[(a*n + b)*n + c]. Rows are filled in place (no
+        // second copy of the n^3 bytes).
+        let mut info = vec![0u8; n * n * n];
+        info.par_chunks_mut((n * n).max(1)).enumerate().for_each(|(a, row)| {
+            if !allowed[a] {
+                return;
+            }
+            for b in (a + 1..n).filter(|&b| allowed[b]) {
+                for c in (b + 1..n).filter(|&c| allowed[c]) {
+                    let t = table.edge_triple(a, b, c);
+                    row[b * n + c] = t.circuit as u8 | (t.neg as u8) << 1 | (t.pos as u8) << 2;
                 }
-                for b in (a + 1..n).filter(|&b| allowed[b]) {
-                    for c in (b + 1..n).filter(|&c| allowed[c]) {
-                        let t = table.edge_triple(a, b, c);
-                        row[b * n + c] = t.circuit as u8 | (t.neg as u8) << 1 | (t.pos as u8) << 2;
-                    }
-                }
-                row
-            })
-            .collect();
-        Some(EdgeTriples { n, info: rows.concat(), allowed: allowed.to_vec() })
+            }
+        });
+        Some(EdgeTriples { n, info, allowed: allowed.to_vec() })
     }
 
     fn get(&self, mut t: [usize; 3]) -> TripleInfo {
