@@ -170,7 +170,9 @@ pub fn primitive_direction(v: &[Dyadic; 3]) -> [Dyadic; 3] {
     [out[0].clone(), out[1].clone(), out[2].clone()]
 }
 
-fn ldexp(mut x: f64, mut e: i64) -> f64 {
+/// `x * 2^e`, exact whenever the result is a normal double or a subnormal that keeps
+/// every bit (the working frame of a polygon scales by it, too).
+pub(crate) fn ldexp(mut x: f64, mut e: i64) -> f64 {
     // Step in ranges that powi represents exactly, so no spurious overflow or underflow.
     while e > 1000 {
         x *= 2f64.powi(1000);

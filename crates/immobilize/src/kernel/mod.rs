@@ -25,6 +25,7 @@ mod static_filter;
 
 pub use approx::Approx;
 pub use dyadic::{primitive_direction, Dyadic};
+pub(crate) use dyadic::ldexp;
 pub use param::ExactParam;
 pub use ring::{cross3, det2, det3, dot3, Ring};
 pub use sign::Sign;

@@ -20,7 +20,7 @@
 //! so small that scaling would round it) keeps `scale = 0`.
 
 use super::{Feature, Finger, FingerError, Part};
-use crate::kernel::{dot_diff_sign, orient2d, Approx, Dyadic, Ring, Sign};
+use crate::kernel::{dot_diff_sign, ldexp, orient2d, Approx, Dyadic, Ring, Sign};
 
 /// Orientation of the vertex order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -117,7 +117,7 @@ impl Polygon {
             }
         }
         let scale = working_scale(&vertices);
-        let working = if scale == 0 { vertices.clone() } else { vertices.iter().map(|v| [pow2(v[0], -scale), pow2(v[1], -scale)]).collect() };
+        let working = if scale == 0 { vertices.clone() } else { vertices.iter().map(|v| [ldexp(v[0], -i64::from(scale)), ldexp(v[1], -i64::from(scale))]).collect() };
         Ok(Polygon { vertices: working, given: vertices, scale, orientation, concave, straight })
     }
 
@@ -128,11 +128,11 @@ impl Polygon {
     /// A length of the working frame in the part's unit (`x * 2^scale`, exact unless it
     /// overflows).
     pub fn to_part_length(&self, x: f64) -> f64 {
-        pow2(x, self.scale)
+        ldexp(x, i64::from(self.scale))
     }
     /// A length in the part's unit in the working frame (`x * 2^-scale`).
     pub fn to_working_length(&self, x: f64) -> f64 {
-        pow2(x, -self.scale)
+        ldexp(x, -i64::from(self.scale))
     }
 
     pub fn len(&self) -> usize {
@@ -229,17 +229,6 @@ fn bounding_box(vertices: &[[f64; 2]]) -> [f64; 4] {
     b
 }
 
-/// `x * 2^k`, in steps that never overflow or underflow on the way (exact whenever the
-/// result is a normal double, or a subnormal one that keeps every bit).
-pub(crate) fn pow2(mut x: f64, mut k: i32) -> f64 {
-    while k != 0 && x != 0.0 && x.is_finite() {
-        let step = k.clamp(-1000, 1000);
-        x *= 2f64.powi(step);
-        k -= step;
-    }
-    x
-}
-
 /// `floor(log2 |x|)` of a finite non-zero double.
 fn exponent(x: f64) -> i32 {
     let bits = x.abs().to_bits();
@@ -259,7 +248,7 @@ fn working_scale(vertices: &[[f64; 2]]) -> i32 {
         return 0;
     }
     let s = exponent(big);
-    let exact = vertices.iter().flat_map(|v| [v[0], v[1]]).all(|c| pow2(pow2(c, -s), s) == c);
+    let exact = vertices.iter().flat_map(|v| [v[0], v[1]]).all(|c| ldexp(ldexp(c, -i64::from(s)), i64::from(s)) == c);
     if exact { s } else { 0 }
 }
 

@@ -175,9 +175,7 @@ pub(crate) fn run(
 /// Combinations emitted between two questions to `progress` when no chunk ends.
 const ASK_EVERY: usize = 1 << 16;
 
-/// [`run`] proper: the enumeration behind every entry point: the combinations in order, without
-/// witnesses (`opts.witnesses` is for the entry points, which build them in the
-/// pipeline).
+/// [`run`] without its questions to `progress` between emitted combinations.
 fn run_unasked(
     part: &Polygon,
     table: &NormalTable,
