@@ -30,6 +30,8 @@ import numbers
 from dataclasses import dataclass
 from typing import Iterator, Sequence
 
+import numpy as np
+
 from immobilize.errors import ImmobilizeError, InvalidPartError, PartFileError
 
 __all__ = [
@@ -331,9 +333,6 @@ class _Rings:
     """Bounding boxes, areas and rings of the loops, with a loose grid for box stabbing."""
 
     def __init__(self, loops: Sequence[Loop]):
-        import numpy as np
-
-        self.np = np
         n = len(loops)
         lengths = np.fromiter((len(loop.points) for loop in loops), dtype=np.int64, count=n)
         self.starts = np.concatenate(([0], np.cumsum(lengths)))
@@ -355,7 +354,6 @@ class _Rings:
             cross = x * y[following] - x[following] * y
             area[some] = np.abs(np.add.reduceat(cross, at))
         area[lengths < 3] = 0.0
-        self.lengths = lengths
         self.box, self.area = box, area
         # The grid: level L has cells of side D / 2^L; a box of size s sits at the finest
         # level whose cells are at least s wide, in the cell holding its centre, so it
@@ -401,7 +399,6 @@ class _Rings:
                     found.extend(cells.get((cx + dx, cy + dy), ()))
         if not found:
             return []
-        np = self.np
         js = np.asarray(found)
         b = self.box[js]
         keep = ((b[:, 0] <= box[0]) & (b[:, 1] <= box[1]) & (b[:, 2] >= box[2])
@@ -410,7 +407,6 @@ class _Rings:
 
     def inside(self, i: int, j: int) -> bool:
         """Is loop ``i`` inside loop ``j`` (most of its points strictly inside the ring)?"""
-        np = self.np
         pts, ring = self.ring(i), self.ring(j)
         if len(ring) < 3 or len(pts) < 1 or self.area[i] >= self.area[j]:
             return False
@@ -458,11 +454,10 @@ def choose_outline(loops: Sequence[Loop], contour: int | None = None) -> Loop:
     if not loops:
         raise OutlineError("no outline found (this reader takes closed polygons, "
                            "polylines and paths, or pieces that join into loops)")
-    if len(loops) == 1:
-        chosen_loop = loops[0]
+    if len(loops) == 1:   # no holes and no other outline to look for
         if contour is not None and contour >= 1:
             raise OutlineError(f"contour {contour}: the file has 1 outline (0 to 0)")
-        return chosen_loop
+        return loops[0]
     rings = _Rings(loops)
     outer = [i for i in range(len(loops))
              if not any(rings.inside(i, j) for j in rings.candidates(i))]
@@ -478,7 +473,6 @@ def choose_outline(loops: Sequence[Loop], contour: int | None = None) -> Loop:
                 f"contour {contour}: the file has {len(outer)} outline"
                 f"{'s' if len(outer) != 1 else ''} (0 to {len(outer) - 1})")
         chosen = outer[contour]
-    np = rings.np
     b, c = rings.box, rings.box[chosen]
     near = np.flatnonzero((b[:, 0] >= c[0]) & (b[:, 1] >= c[1]) & (b[:, 2] <= c[2])
                           & (b[:, 3] <= c[3]))

@@ -186,13 +186,14 @@ def _check_expansion(root) -> None:
 
     measured: dict[ET.Element, tuple[int, int]] = {}   # element -> (elements, depth)
     open_: set[ET.Element] = set()   # on the current path
-    stack: list[tuple[ET.Element, bool]] = [(root, False)]
+    # (element, None) to enter it; (element, its parts) to finish it.
+    stack: list[tuple[ET.Element, list | None]] = [(root, None)]
     while stack:
-        element, finished = stack.pop()
-        if finished:
+        element, kids = stack.pop()
+        if kids is not None:
             open_.discard(element)
             count, depth = 1, 0
-            for kid in parts(element):
+            for kid in kids:
                 c, d = measured[kid]
                 count += c
                 depth = max(depth, d)
@@ -200,8 +201,7 @@ def _check_expansion(root) -> None:
             if count > MAX_SVG_ELEMENTS:
                 raise OutlineError(
                     f"the drawing expands to more than {MAX_SVG_ELEMENTS} elements once "
-                    f"<use> references are copied ({_label_of(element)} alone has {count}"
-                    f"{'' if count < 10**12 else ' or more'})")
+                    f"<use> references are copied ({_label_of(element)} alone has {count})")
             if depth + 1 > MAX_SVG_DEPTH:
                 raise OutlineError(f"elements are nested more than {MAX_SVG_DEPTH} deep "
                                    f"(<use> references included), at {_label_of(element)}")
@@ -209,14 +209,15 @@ def _check_expansion(root) -> None:
         if element in measured:
             continue
         open_.add(element)
-        stack.append((element, True))
-        for kid in parts(element):
+        kids = parts(element)
+        stack.append((element, kids))
+        for kid in kids:
             if kid in open_:
                 raise OutlineError(
                     f"{_label_of(element)} refers to {_label_of(kid)}, which contains it: "
                     "a <use> cycle")
             if kid not in measured:
-                stack.append((kid, False))
+                stack.append((kid, None))
 
 
 def _label_of(element) -> str:
