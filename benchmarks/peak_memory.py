@@ -31,18 +31,12 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+from parts import star  # noqa: E402
+
 CLI = [sys.executable, "-m", "immobilize.cli"]
-
-
-def star(n: int, seed: int = 1) -> list[list[float]]:
-    rng = np.random.default_rng(seed)
-    a = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
-    r = rng.uniform(1.0, 3.0, n)
-    return np.c_[r * np.cos(a), r * np.sin(a)].tolist()
 
 
 def run(args: list[str], timeout: float) -> dict:
@@ -86,7 +80,7 @@ def main() -> None:
             jobs.append(job)
         for n in [int(x) for x in opts.stars.split(",") if x]:
             path = os.path.join(tmp, f"star{n}.json")
-            Path(path).write_text(json.dumps({"type": "polygon", "vertices": star(n)}))
+            Path(path).write_text(json.dumps({"type": "polygon", "vertices": star(n).vertices.tolist()}))
             job = run(["enumerate", path, "--count"], opts.timeout)
             job["args"][1] = f"star{n}.json"
             jobs.append(job)

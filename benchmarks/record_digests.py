@@ -277,15 +277,20 @@ def run_bench() -> dict:
             job = make(part)
             if job is None:
                 continue
-            key = f"bench {name} {job_name}"
-            try:
-                out[key] = digest_value(job[1]()) if isinstance(job, tuple) else piped(job)
-            except BaseException as e:
-                if isinstance(e, KeyboardInterrupt):
-                    raise
-                out[key] = ["error", type(e).__name__, str(e)]
+            out[f"bench {name} {job_name}"] = digest_job(job)
         print(f"{name:40s} {time.perf_counter() - t0:7.1f} s", flush=True)
     return out
+
+
+def digest_job(job):
+    """The digest of one job: a ``("value", f)`` pair digests ``f()``, anything else is
+    piped; an error is the behaviour to keep, so it is recorded in place of the digest."""
+    try:
+        return digest_value(job[1]()) if isinstance(job, tuple) else piped(job)
+    except BaseException as e:
+        if isinstance(e, KeyboardInterrupt):
+            raise
+        return ["error", type(e).__name__, str(e)]
 
 
 def run(quick: bool) -> dict:
@@ -293,21 +298,7 @@ def run(quick: bool) -> dict:
     for name, part, size in parts(quick):
         t0 = time.perf_counter()
         for job_name, job in plan(part, size):
-            key = f"{name} {job_name}"
-            if isinstance(job, tuple):
-                try:
-                    out[key] = digest_value(job[1]())
-                except BaseException as e:  # the error is the behaviour to keep
-                    if isinstance(e, KeyboardInterrupt):
-                        raise
-                    out[key] = ["error", type(e).__name__, str(e)]
-            else:
-                try:
-                    out[key] = piped(job)
-                except BaseException as e:
-                    if isinstance(e, KeyboardInterrupt):
-                        raise
-                    out[key] = ["error", type(e).__name__, str(e)]
+            out[f"{name} {job_name}"] = digest_job(job)
         print(f"{name:40s} {time.perf_counter() - t0:7.1f} s", flush=True)
     return out
 

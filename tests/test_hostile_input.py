@@ -11,8 +11,10 @@ scales (the exact witness of a part scaled by 2^1017).
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -21,6 +23,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from test_cli_errors import assert_one_line_error, run_cli  # noqa: E402
+from test_thesis_families import comb  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BRACKET = str(ROOT / "examples" / "bracket.json")
@@ -43,9 +46,6 @@ def _limit_address_space():
 def timed_cli(*args: str) -> subprocess.CompletedProcess:
     """Run the CLI; assert it ends within QUICK seconds and MEMORY_MB of peak memory (the
     child's own ``ru_maxrss``, from ``wait4``)."""
-    import os
-    import threading
-
     t0 = time.perf_counter()
     child = subprocess.Popen([sys.executable, "-m", "immobilize.cli", *args], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, preexec_fn=_limit_address_space)
@@ -342,14 +342,8 @@ def test_a_large_star_validates_quickly():
 # -- interruptions and write errors -----------------------------------------------------
 
 def _comb_file(tmp_path, teeth: int = 400) -> str:
-    w = 2 * teeth - 1
-    v = [(0, 0), (w, 0), (w, 3)]
-    for k in range(teeth - 1):
-        x = w - 2 * k - 1
-        v += [(x, 3), (x, 1), (x - 1, 1), (x - 1, 3)]
-    v.append((0, 3))
     path = tmp_path / f"comb{teeth}.json"
-    path.write_text(json.dumps({"vertices": v}))
+    path.write_text(json.dumps({"vertices": comb(teeth)}))
     return str(path)
 
 

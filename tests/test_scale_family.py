@@ -95,16 +95,12 @@ def _answers(part: Polygon, k: int) -> dict:
     # of P x 2^k up to a positive factor; brought back to P's and made primitive.
     failed = part.check(["e0:0.5", "e2:0.5"])
     c = [Fraction(x) for x in failed.form_certificate["exact"]]
-    c[2] = c[2] * Fraction(2) ** k if k >= 0 else c[2] / Fraction(2) ** -k
+    c[2] *= Fraction(2) ** k
     scale = max(abs(x) for x in c)
     out["certificate"] = tuple(x / scale for x in c)
-    region = part.region(ranked_features(ranked[0]))
+    region = part.region(Polygon.feature_names(ranked[0]))
     out["region"] = (_Length([region["margin"]]), [(r.get("t_min"), r.get("t_max")) for r in region["region"]])
     return out
-
-
-def ranked_features(row) -> list[str]:
-    return [("v" if v else "e") + str(f) for f, v in zip(row["features"], row["is_vertex"]) if f >= 0]
 
 
 @pytest.fixture(scope="module", params=sorted(PARTS))
