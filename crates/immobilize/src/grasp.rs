@@ -88,7 +88,11 @@ pub struct Region {
 }
 
 impl Region {
-    /// The recommended placement: every edge finger at the middle of its interval.
+    /// The recommended placement (the witness of form-closure records): every edge finger
+    /// near the middle of its interval, at the decimal with the fewest digits within a
+    /// quarter of the interval's half-width of the middle (so the record prints a short
+    /// `t` that reads back as the same double, and the placement keeps at least 3/4 of
+    /// the region's margin on every side).
     pub fn centre(&self, features: &[Feature]) -> Vec<Finger> {
         if let Some(w) = &self.exact {
             return w.clone();
@@ -107,7 +111,26 @@ impl Region {
 
 fn mid(a: f64, b: f64) -> f64 {
     let m = a + 0.5 * (b - a);
-    m.clamp(a, b)
+    let m = m.clamp(a, b);
+    let w = 0.125 * (b - a);
+    short_decimal(m, (m - w).max(a), (m + w).min(b))
+}
+
+/// The double nearest to the decimal with the fewest digits after the point in
+/// `[lo, hi]`, found by rounding `m` (inside it) to 1, 2, ... digits; `m` itself when no
+/// decimal of up to 17 digits is found.
+pub(crate) fn short_decimal(m: f64, lo: f64, hi: f64) -> f64 {
+    let mut s = 1.0;
+    for _ in 0..17 {
+        s *= 10.0;
+        // s = 10^d exactly and (m * s).round() an integer below 2^53: the division is
+        // the double nearest k / 10^d.
+        let x = (m * s).round() / s;
+        if x >= lo && x <= hi {
+            return x;
+        }
+    }
+    m
 }
 
 /// One holding patch combination: the sorted features, a patch index per feature

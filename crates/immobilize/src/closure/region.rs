@@ -28,9 +28,9 @@ use crate::part::{Feature, Finger, Polygon};
 use crate::wrench::normals::{circuits, normals, weighted, Circuit, Normal};
 
 /// The normals of a combination with each edge finger's torque range over its closed
-/// interval (`intervals` aligned with `features`).
-fn box_normals<R: Ring>(part: &Polygon, features: &[Feature], intervals: &[Option<Interval>]) -> Vec<Normal<R>> {
-    let mut ns = normals::<R>(part, features);
+/// interval (`intervals` aligned with the features), from its normals over whole edges.
+fn box_normals<R: Ring>(part: &Polygon, whole: &[Normal<R>], intervals: &[Option<Interval>]) -> Vec<Normal<R>> {
+    let mut ns = whole.to_vec();
     let up = part.sigma() > 0.0;
     for x in ns.iter_mut() {
         if !x.edge {
@@ -234,6 +234,7 @@ pub(crate) struct Flags<'a> {
     /// The filtered normals of the combination (torques over whole edges).
     pub(crate) approx_ns: Vec<Normal<Approx>>,
     pub(crate) approx: Option<Vec<Circuit<Approx>>>,
+    exact_ns: std::cell::OnceCell<Vec<Normal<Dyadic>>>,
     exact: std::cell::OnceCell<Vec<Circuit<Dyadic>>>,
     covered: std::cell::OnceCell<bool>,
 }
@@ -244,11 +245,15 @@ impl<'a> Flags<'a> {
     pub(crate) fn new(part: &'a Polygon, features: &'a [Feature]) -> Flags<'a> {
         let approx_ns = normals::<Approx>(part, features);
         let approx = circuits(&approx_ns);
-        Flags { part, features, approx_ns, approx, exact: std::cell::OnceCell::new(), covered: std::cell::OnceCell::new() }
+        Flags { part, features, approx_ns, approx, exact_ns: std::cell::OnceCell::new(), exact: std::cell::OnceCell::new(), covered: std::cell::OnceCell::new() }
+    }
+
+    fn exact_normals(&self) -> &[Normal<Dyadic>] {
+        self.exact_ns.get_or_init(|| normals::<Dyadic>(self.part, self.features))
     }
 
     fn exact_circuits(&self) -> &[Circuit<Dyadic>] {
-        self.exact.get_or_init(|| circuits(&normals::<Dyadic>(self.part, self.features)).expect("exact"))
+        self.exact.get_or_init(|| circuits(self.exact_normals()).expect("exact"))
     }
 
     /// Do the circuits cover every normal (and the normals span the plane)? Exactly,
@@ -258,7 +263,7 @@ impl<'a> Flags<'a> {
             if let Some(v) = self.approx.as_ref().and_then(|c| covered(&self.approx_ns, c)) {
                 return v;
             }
-            covered(&normals::<Dyadic>(self.part, self.features), self.exact_circuits()).expect("exact")
+            covered(self.exact_normals(), self.exact_circuits()).expect("exact")
         })
     }
 
@@ -281,11 +286,11 @@ impl<'a> Flags<'a> {
     /// `(some circuit has H < 0, some has L > 0)` over the box, exactly.
     pub(crate) fn of(&self, iv: &[Option<Interval>]) -> (bool, bool) {
         if let Some(c) = &self.approx {
-            if let Some(v) = box_flags(&box_normals::<Approx>(self.part, self.features, iv), c) {
+            if let Some(v) = box_flags(&box_normals(self.part, &self.approx_ns, iv), c) {
                 return v;
             }
         }
-        let ns = box_normals::<Dyadic>(self.part, self.features, iv);
+        let ns = box_normals(self.part, self.exact_normals(), iv);
         box_flags(&ns, self.exact_circuits()).expect("the exact kernel always decides")
     }
 }

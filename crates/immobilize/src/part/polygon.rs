@@ -79,6 +79,8 @@ pub struct Polygon {
     concave: Vec<bool>,
     /// `straight[i]`: vertex i has a straight angle (its edges are collinear).
     straight: Vec<bool>,
+    /// The bounding box of `vertices` (read once per combination by the regions).
+    working_box: [f64; 4],
 }
 
 impl Polygon {
@@ -118,7 +120,8 @@ impl Polygon {
         }
         let scale = working_scale(&vertices);
         let working = if scale == 0 { vertices.clone() } else { vertices.iter().map(|v| [ldexp(v[0], -i64::from(scale)), ldexp(v[1], -i64::from(scale))]).collect() };
-        Ok(Polygon { vertices: working, given: vertices, scale, orientation, concave, straight })
+        let working_box = bounding_box(&working);
+        Ok(Polygon { vertices: working, given: vertices, scale, orientation, concave, straight, working_box })
     }
 
     /// The exponent of the working frame: routines read the part times `2^-scale`.
@@ -204,7 +207,7 @@ impl Polygon {
     }
     /// `[xmin, ymin, xmax, ymax]` in the working frame.
     pub fn working_bbox(&self) -> [f64; 4] {
-        bounding_box(&self.vertices)
+        self.working_box
     }
     /// Euclidean edge length in the working frame (a construction, rounded).
     pub fn working_edge_length(&self, i: usize) -> f64 {

@@ -71,6 +71,15 @@ impl<'m> Pair<'m> {
     /// Is a box of half-width `delta` feasible? Returns the positions of the intervals'
     /// low-torque ends (arc length from the low-torque end of each edge).
     fn feasible(&self, delta: f64) -> Option<[f64; 8]> {
+        let (slack, start) = self.slack(delta)?;
+        (slack > 0.0).then_some(start)
+    }
+
+    /// The slack of a box of half-width `delta`: `min(-H_C, L_C')` at the best positions
+    /// (positive exactly when the box is feasible; a concave, piecewise-linear function of
+    /// `delta`: the fractional knapsack is a linear program whose bounds move linearly with
+    /// `delta`), with those positions. `None` when an edge is shorter than `2 delta`.
+    fn slack(&self, delta: f64) -> Option<(f64, [f64; 8])> {
         let m = self.m;
         let mut start = [0.0; 8];
         let (mut hfix, mut lfix) = (self.vc, self.vp);
@@ -96,7 +105,7 @@ impl<'m> Pair<'m> {
         }
         let mut cap = -hfix;
         if !(cap > 0.0) {
-            return None;
+            return Some((cap, start));
         }
         // Fractional knapsack: raise the shared fingers' torques (v = beta * start) where
         // they buy the most L per unit of H.
@@ -109,7 +118,7 @@ impl<'m> Pair<'m> {
             val += self.wp[f] * v;
             cap -= self.wc[f] * v;
         }
-        (val + lfix > 0.0).then_some(start)
+        Some(((-hfix).min(val + lfix), start))
     }
 }
 
@@ -154,19 +163,46 @@ fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat
             return None;
         }
     };
+    // The largest feasible delta, between lo (feasible) and ub (not): the root of the
+    // concave piecewise-linear slack, by false position with the Illinois step (exact
+    // once both ends lie on one linear piece), guarded by bisection; to a relative 2^-34
+    // (the box is shrunk by 2^-20 afterwards).
     let mut hi = ub;
-    // The box is shrunk by 2^-20 afterwards: a relative 2^-34 here is plenty.
-    while hi - lo > hi * (1.0 / 17_179_869_184.0) {
-        let d = 0.5 * (lo + hi);
-        if !(d > lo && d < hi) {
+    let (mut f_lo, mut f_hi) = (pair.slack(lo).map_or(0.0, |x| x.0), pair.slack(hi).map_or(f64::NAN, |x| x.0));
+    let mut side = 0i8;
+    for _ in 0..80 {
+        if !(hi - lo > hi * (1.0 / 17_179_869_184.0)) {
             break;
         }
-        match pair.feasible(d) {
-            Some(s) => {
-                lo = d;
-                best = s;
+        let mut d = if f_hi.is_finite() && f_lo > f_hi { lo + (hi - lo) * (f_lo / (f_lo - f_hi)) } else { 0.5 * (lo + hi) };
+        // A step onto an end (a root at `hi`: the slack is often exactly 0 at the upper
+        // bound) is pulled inside by a tolerance, which then ends the search.
+        let tol = hi * (1.0 / 68_719_476_736.0);
+        d = d.clamp(lo + tol, hi - tol);
+        if !(d > lo && d < hi) {
+            d = 0.5 * (lo + hi);
+            if !(d > lo && d < hi) {
+                break;
             }
-            None => hi = d,
+        }
+        match pair.slack(d) {
+            Some((v, s)) if v > 0.0 => {
+                lo = d;
+                f_lo = v;
+                best = s;
+                if side == 1 {
+                    f_hi *= 0.5;
+                }
+                side = 1;
+            }
+            r => {
+                hi = d;
+                f_hi = r.map_or(f64::NAN, |x| x.0);
+                if side == -1 {
+                    f_lo *= 0.5;
+                }
+                side = -1;
+            }
         }
     }
     Some(ArcBox { start: best[..k].to_vec(), delta: lo, pair: (0, 0) })
@@ -323,7 +359,7 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
     if !admits_form_closure(part, features) {
         return None;
     }
-    let w = NormalTable::new(part).witness(features);
+    let w = NormalTable::new(part).constructed_witness(features);
     let iv: Vec<Option<Interval>> = w
         .iter()
         .map(|f| match f {

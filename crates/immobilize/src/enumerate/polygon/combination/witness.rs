@@ -26,6 +26,16 @@ impl NormalTable<'_> {
     /// intervals, confirmed by the exact test; else the exact rational construction,
     /// rounded and nudged to doubles; else the exact rational placement itself.
     pub fn witness(&self, features: &[Feature]) -> Vec<Finger> {
+        match super::region::best_region(self.part, features, 0.0) {
+            Some(r) if r.exact.is_none() && r.margin > 0.0 => r.centre(features),
+            _ => self.constructed_witness(features),
+        }
+    }
+
+    /// A placement that holds, built without looking for the region: the routines the
+    /// module doc lists, in order. [`Self::witness`] falls back on it where no box of
+    /// doubles with a positive margin holds (near-degenerate parts).
+    pub(crate) fn constructed_witness(&self, features: &[Feature]) -> Vec<Finger> {
         let confirm = |f: &[Finger]| self.spans_quick(f);
         if let Some(f) = self.rect_witness(features) {
             return f;

@@ -135,10 +135,12 @@ fn best_regions_hold_and_are_robust_around_their_centre() {
                     assert!(0.5 * (b - a) * part.working_edge_length(*e) >= r.margin * (1.0 - 1e-12));
                 }
             }
+            // The recommended placement (a short decimal within a quarter of each
+            // half-width of the middle) keeps 3/4 of the margin.
             let c = r.centre(&fs);
             let pm = placement_margin(&part, &c);
             if fs.iter().any(|f| matches!(f, Feature::Edge(_))) {
-                assert!(pm >= r.margin * (1.0 - 1e-6), "{fs:?} {pm} {}", r.margin);
+                assert!(pm >= 0.75 * r.margin * (1.0 - 1e-6), "{fs:?} {pm} {}", r.margin);
             }
             n += 1;
         }
