@@ -153,6 +153,9 @@ def check(part: str, fingers: tuple[str, ...], mu: str | None, as_json: bool) ->
         click.echo(f"force closure: {_yes(result.force_closure)}  (mu = {mu.strip()})")
     click.echo(f"second order:  {_yes(result.second_order)}  "
                f"({result.second_order_method})")
+    friction = (f"  (with friction: {result.force_quality:.6g})"
+                if result.force_quality is not None else "")
+    click.echo(f"quality:       {result.quality:.6g}{friction}")
     for name, cert in (("form", result.form_certificate), ("force", result.force_certificate)):
         if cert:
             wrench = ", ".join(f"{c:.6g}" for c in cert["wrench"])
@@ -259,13 +262,17 @@ def report(part: str, mu: str | None, output: str, max_rows: int | None,
 @click.option("--max-fingers", type=click.IntRange(2, 4), default=None,
               help="At most 4 for form closure (default 4), 3 for force closure and second "
                    "order (default 3).")
-@click.option("--rank", type=click.Choice(["margin"]), default=None,
-              help="Form closure: give each combination its most robust region (an interval "
-                   "per edge finger; records get \"margin\" and \"region\", the witness is "
-                   "the region's centre) and list the best first.")
+@click.option("--rank", type=click.Choice(["margin", "quality"]), default=None,
+              help="margin (form closure): give each combination its most robust region (an "
+                   "interval per edge finger; records get \"margin\" and \"region\", the "
+                   "witness is the region's centre) and list the best first. quality (every "
+                   "kind): list the records best quality first.")
+@click.option("--min-quality", type=float, default=None, metavar="Q",
+              help="Only records whose witness has at least quality Q (the \"quality\" field, "
+                   "in [0, 1]; see docs/theory.md); with --count, count only those.")
 @click.option("--top", type=click.IntRange(min=0), default=None, metavar="K",
-              help="With --rank margin: only the K most robust combinations (the others are "
-                   "cut by bounds, not ranked).")
+              help="With --rank: only the first K records (by margin, the others are cut by "
+                   "bounds, not ranked).")
 @click.option("--min-margin", type=float, default=None, metavar="M",
               help="With --rank margin: only combinations whose margin is at least M "
                    "(length units).")
@@ -279,8 +286,9 @@ def report(part: str, mu: str | None, output: str, max_rows: int | None,
               help="Seed of --sample (the same seed gives the same records).")
 def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None,
               include_redundant: bool, count_only: bool, max_fingers: int | None,
-              rank: str | None, top: int | None, min_margin: float | None,
-              per_feature: bool, sample: int | None, seed: int) -> None:
+              rank: str | None, min_quality: float | None, top: int | None,
+              min_margin: float | None, per_feature: bool, sample: int | None,
+              seed: int) -> None:
     """Every minimal combination of fingers that immobilizes the part, with a witness."""
     if kind not in ("form", "force", "second-order", "all"):
         raise click.UsageError(f"--kind {kind!r}: expected form, force, second-order or all")
@@ -290,7 +298,14 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
         raise click.UsageError("--sample is for --kind form records (no --rank, no --count)")
     if (top is not None or min_margin is not None) and rank is None:
         raise click.UsageError("--top and --min-margin need --rank margin")
-    if rank is not None:
+    if min_quality is not None and not (math.isfinite(min_quality) and min_quality >= 0):
+        raise click.UsageError(f"--min-quality {min_quality}: expected a finite number >= 0")
+    if (min_quality is not None or rank == "quality") and (per_feature or sample is not None):
+        raise click.UsageError("--min-quality and --rank quality go without --per-feature "
+                               "and --sample")
+    if rank == "quality" and min_margin is not None:
+        raise click.UsageError("--min-margin goes with --rank margin")
+    if rank == "margin":
         if kind != "form":
             raise click.UsageError(f"--rank margin is for --kind form, not {kind}")
         if include_redundant:
@@ -332,13 +347,17 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
         counts = {}
         try:
             for k, m in jobs:
-                if rank is not None:
+                if rank == "margin":
                     counts.update(polygon.count(k, max_fingers=fingers[k], progress=progress,
                                                 top=top, min_margin=min_margin
-                                                if min_margin is not None else 0.0))
+                                                if min_margin is not None else 0.0,
+                                                min_quality=min_quality))
                     continue
                 counts.update(polygon.count(k, mu=m, include_redundant=include_redundant,
-                                            max_fingers=fingers[k], progress=progress))
+                                            max_fingers=fingers[k], progress=progress,
+                                            min_quality=min_quality,
+                                            **({"rank": "quality", "top": top}
+                                               if rank == "quality" else {})))
         finally:
             if progress is not None:
                 click.echo("", err=True)
@@ -356,7 +375,8 @@ def enumerate(part: str, kind: str, mu: str | None, fmt: str, output: str | None
                                             include_redundant=include_redundant,
                                             max_fingers=fingers[k], progress=progress,
                                             append=len(jobs) > 1, rank=rank, top=top,
-                                            min_margin=min_margin, sample=sample, seed=seed)
+                                            min_margin=min_margin, sample=sample, seed=seed,
+                                            min_quality=min_quality)
     if output is not None:
         click.echo(f"wrote {written} records to {output}", err=True)
 

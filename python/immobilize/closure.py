@@ -430,6 +430,14 @@ class CheckResult:
         already settles it); None if it was not computed.
     mu : float or Fraction or None
         The friction coefficient the check used.
+    quality : float
+        The wrench-space quality of the placement with frictionless fingers (Ferrari and
+        Canny's epsilon, docs/theory.md): in ``[0, 1]``, 0 unless ``form_closure``, and
+        below about ``1e-13`` for grasps that hold only through the rounding of the
+        part's coordinates.
+    force_quality : float or None
+        The same with the friction cones of ``mu`` (0 unless ``force_closure``); None
+        when no ``mu`` was given.
 
     Examples
     --------
@@ -448,6 +456,8 @@ class CheckResult:
     force_certificate: dict | None
     second_order_method: str | None
     mu: Number | None = None
+    quality: float = 0.0
+    force_quality: float | None = None
 
     @classmethod
     def from_core(cls, raw: dict, mu: Number | None = None) -> "CheckResult":
@@ -470,6 +480,8 @@ class CheckResult:
             force_certificate=raw.get("force_certificate") if mu is not None else None,
             second_order_method=raw.get("second_order_method"),
             mu=mu,
+            quality=float(raw.get("quality", 0.0)),
+            force_quality=None if mu is None else float(raw.get("force_quality", 0.0)),
         )
 
     def to_dict(self) -> dict:
@@ -477,20 +489,23 @@ class CheckResult:
 
         Keys, in order: ``form_closure``, ``force_closure`` (only when ``mu`` was
         given), ``second_order``, ``margin`` (null unless form closure), then the
-        extensions ``second_order_method``, ``form_certificate`` and, with ``mu``,
-        ``force_certificate``.
+        extensions ``quality``, ``force_quality`` (with ``mu``), ``second_order_method``,
+        ``form_certificate`` and, with ``mu``, ``force_certificate``.
 
         Examples
         --------
         >>> r = CheckResult(False, None, False, None, None, None, "none")
         >>> list(r.to_dict())
-        ['form_closure', 'second_order', 'margin', 'second_order_method', 'form_certificate']
+        ['form_closure', 'second_order', 'margin', 'quality', 'second_order_method', 'form_certificate']
         """
         out: dict[str, Any] = {"form_closure": self.form_closure}
         if self.force_closure is not None:
             out["force_closure"] = self.force_closure
         out["second_order"] = self.second_order
         out["margin"] = self.margin if self.form_closure else None
+        out["quality"] = self.quality
+        if self.force_closure is not None:
+            out["force_quality"] = self.force_quality
         out["second_order_method"] = self.second_order_method
         out["form_certificate"] = self.form_certificate
         if self.force_closure is not None:

@@ -44,7 +44,7 @@ def _as_fingers(fingers: Iterable[str | Finger]) -> list[Finger]:
 def query(kind: str = "form", *, mu=None, include_redundant: bool = False,
           max_fingers: int | None = None, algorithm: str = "auto", rank: str | None = None,
           top: int | None = None, min_margin: float | None = None, sample: int | None = None,
-          seed: int = 0):
+          seed: int = 0, min_quality: float | None = None):
     """The core's :class:`_core.Query` for these options, validated here first so that
     every bad option is an :class:`~immobilize.InvalidGraspError` with a ``kind``.
 
@@ -54,14 +54,39 @@ def query(kind: str = "form", *, mu=None, include_redundant: bool = False,
     3
     >>> query(top=10).ranked
     True
+    >>> query(rank="quality", top=10).ranked
+    False
     """
     k, mu_core, _ = _job(kind, mu, max_fingers, include_redundant)
-    ranked, top, min_margin = _rank(kind, rank, top, min_margin, include_redundant)
-    sample, seed = _sample(kind, sample, seed, ranked)
+    by_quality = rank == "quality"
+    min_quality = _min_quality(min_quality)
+    if by_quality:
+        if min_margin is not None:
+            raise InvalidGraspError("min_margin goes with rank='margin', not rank='quality'",
+                                    kind="bad-rank")
+        _, top, _ = _rank("form", "margin", top, None, False)
+        ranked = False
+    else:
+        ranked, top, min_margin = _rank(kind, rank, top, min_margin, include_redundant)
+    sample, seed = _sample(kind, sample, seed, ranked or by_quality)
     algorithm = "auto" if _fast(algorithm) else "loop"
     with core_errors():
         return _core.Query(kind, mu_core, k, include_redundant, ranked, top, min_margin, sample,
-                           seed, algorithm)
+                           seed, algorithm, True, min_quality, by_quality)
+
+
+def _min_quality(q) -> float | None:
+    """A validated quality threshold."""
+    if q is None:
+        return None
+    try:
+        v = float(q)
+    except (TypeError, ValueError, OverflowError):
+        v = math.nan
+    if isinstance(q, bool) or not math.isfinite(v) or v < 0:
+        raise InvalidGraspError(f"min_quality = {q!r}: expected a finite number >= 0"[:200],
+                                kind="bad-min-quality")
+    return v
 
 
 class Part(abc.ABC):
@@ -166,7 +191,7 @@ class Part(abc.ABC):
                   max_fingers: int | None = None, algorithm: str = "auto",
                   rank: str | None = None, top: int | None = None,
                   min_margin: float | None = None, sample: int | None = None,
-                  seed: int = 0) -> np.ndarray:
+                  seed: int = 0, min_quality: float | None = None) -> np.ndarray:
         """Every minimal combination of fingers that can immobilize the part.
 
         Parameters
@@ -203,7 +228,9 @@ class Part(abc.ABC):
             ``"auto"`` picks the fastest exact routine per combination type;
             ``"loop"`` decides every candidate multiset (the brute-force baseline, for
             comparisons).
-        rank : {None, "margin"}
+        rank : {None, "margin", "quality"}
+            ``"quality"`` (every kind): the rows best quality first (ties in the
+            enumeration's order), ``top`` the first ``top``; they are ranked in memory.
             ``"margin"`` (form closure only): give each combination its most robust
             region (an interval per edge finger inside which every placement holds the
             part, the smallest half-width as large as possible) and return the rows best
@@ -225,6 +252,8 @@ class Part(abc.ABC):
             found by the enumeration without witnesses.
         seed : int
             Seed of ``sample`` (the same seed gives the same rows).
+        min_quality : float, optional
+            Keep only rows whose witness has at least this quality (every kind).
 
         Returns
         -------
@@ -233,8 +262,13 @@ class Part(abc.ABC):
             fields ``features`` (int64, 4; feature index, -1 past ``fingers``),
             ``is_vertex`` (bool, 4), ``t`` (float64, 4; the witness placement, NaN for
             vertex fingers and padding), ``fingers`` (uint8), ``redundant`` (bool) and
-            ``t_rounded`` (bool). Every witness is in form (force) closure, checked
-            exactly.
+            ``t_rounded`` (bool), and ``quality`` (float64): the wrench-space quality of
+            the witness (Ferrari and Canny's epsilon of its unit contact wrenches,
+            docs/theory.md; with ``mu``'s friction cones for ``"force"``), in
+            ``[0, 1]``; a grasp that holds only through the rounding of the part's
+            coordinates has a quality near 1e-16. Every witness is in form (force)
+            closure, checked exactly; form-closure witnesses sit near the centre of the
+            combination's most robust region (at least 3/4 of its margin).
             ``t_rounded`` marks the rare combination whose form-closure placements are
             all too close to a vertex for doubles: ``t`` is then rounded, and
             :meth:`witness` gives the exact placement (the JSONL records carry it as
@@ -250,13 +284,13 @@ class Part(abc.ABC):
         """
         q = query(kind, mu=mu, include_redundant=include_redundant, max_fingers=max_fingers,
                   algorithm=algorithm, rank=rank, top=top, min_margin=min_margin,
-                  sample=sample, seed=seed)
+                  sample=sample, seed=seed, min_quality=min_quality)
         return _rows(self._core.enumerate(q), kind == "second-order", q.ranked)
 
     def iter_enumerate(self, kind: str = "form", *, mu=None, batch_size: int = 65536,
                        include_redundant: bool = False, max_fingers: int | None = None,
                        rank: str | None = None, top: int | None = None,
-                       min_margin: float | None = None):
+                       min_margin: float | None = None, min_quality: float | None = None):
         """:meth:`enumerate` as an iterator of structured-array batches, for results too
         large to hold at once.
 
@@ -282,7 +316,7 @@ class Part(abc.ABC):
         5
         """
         q = query(kind, mu=mu, include_redundant=include_redundant, max_fingers=max_fingers,
-                  rank=rank, top=top, min_margin=min_margin)
+                  rank=rank, top=top, min_margin=min_margin, min_quality=min_quality)
         if int(batch_size) < 1:
             raise InvalidGraspError(f"batch_size {batch_size!r}: expected a positive integer",
                                     kind="bad-batch-size")
@@ -291,7 +325,8 @@ class Part(abc.ABC):
 
     def count(self, kind: str = "form", *, mu=None, include_redundant: bool = False,
               max_fingers: int | None = None, algorithm: str = "auto", progress=None,
-              top: int | None = None, min_margin: float | None = None) -> dict:
+              top: int | None = None, min_margin: float | None = None,
+              min_quality: float | None = None, rank: str | None = None) -> dict:
         """Number of combinations per combination type, without building witnesses.
 
         Counts come from sorted-list products and walk counters, never one record at a
@@ -307,6 +342,9 @@ class Part(abc.ABC):
         ``min_margin`` (form closure) counts only the combinations whose most robust
         region (:meth:`region`) has at least that margin, ``top`` only the ``top`` most
         robust ones (see :meth:`enumerate`); these are ranked, one region each.
+        ``min_quality`` counts only the combinations whose witness has at least that
+        quality: these are listed (with witnesses) and counted one by one; with
+        ``rank="quality"``, ``top`` counts the ``top`` best by quality.
 
         Examples
         --------
@@ -315,14 +353,16 @@ class Part(abc.ABC):
         {'form': {'1v+2e': 1, '4e': 4}}
         """
         q = query(kind, mu=mu, include_redundant=include_redundant, max_fingers=max_fingers,
-                  algorithm=algorithm, top=top, min_margin=min_margin)
+                  algorithm=algorithm, top=top, min_margin=min_margin,
+                  min_quality=min_quality, rank=rank)
         return {kind: dict(self._core.count(q, progress))}
 
     def write_grasps(self, path=None, *, kind: str = "form", mu=None, format: str = "jsonl",
                      include_redundant: bool = False, max_fingers: int | None = None,
                      progress=None, append: bool = False, rank: str | None = None,
                      top: int | None = None, min_margin: float | None = None,
-                     sample: int | None = None, seed: int = 0) -> int:
+                     sample: int | None = None, seed: int = 0,
+                     min_quality: float | None = None) -> int:
         """Stream every combination as FORMATS.md records to a file (or standard output).
 
         The engine writes the records itself, as they are found, so memory stays flat.
@@ -353,7 +393,8 @@ class Part(abc.ABC):
         if format not in ("jsonl", "csv"):
             raise InvalidGraspError(f"format {format!r}: expected 'jsonl' or 'csv'", kind="bad-format")
         q = query(kind, mu=mu, include_redundant=include_redundant, max_fingers=max_fingers,
-                  rank=rank, top=top, min_margin=min_margin, sample=sample, seed=seed)
+                  rank=rank, top=top, min_margin=min_margin, sample=sample, seed=seed,
+                  min_quality=min_quality)
         target = None if path is None else os.fspath(path)
         return self._core.write(q, target, format, progress, append)
 
@@ -434,7 +475,7 @@ class Part(abc.ABC):
 
 GRASP_DTYPE = np.dtype([("features", np.int64, (4,)), ("is_vertex", np.bool_, (4,)),
                         ("t", np.float64, (4,)), ("fingers", np.uint8), ("redundant", np.bool_),
-                        ("t_rounded", np.bool_)])
+                        ("t_rounded", np.bool_), ("quality", np.float64)])
 #: Rows of ``enumerate(..., rank="margin")``: the most robust region of each combination.
 RANKED_DTYPE = np.dtype(GRASP_DTYPE.descr + [
     ("margin", np.float64), ("t_min", np.float64, (4,)), ("t_max", np.float64, (4,))])
@@ -450,7 +491,7 @@ def _rows(raw, second_order: bool, ranked: bool = False) -> np.ndarray:
     """The structured array of one batch of core columns."""
     dtype = SECOND_ORDER_DTYPE if second_order else RANKED_DTYPE if ranked else GRASP_DTYPE
     out = np.zeros(len(raw["fingers"]), dtype=dtype)
-    names = ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded")
+    names = ("features", "is_vertex", "t", "fingers", "redundant", "t_rounded", "quality")
     if second_order and len(out):
         names += _SECOND_ORDER_FIELDS
     if ranked and len(out):
@@ -495,9 +536,11 @@ def _job(kind: str, mu, max_fingers, include_redundant: bool = False) -> tuple[i
 
 
 def _rank(kind: str, rank, top, min_margin, include_redundant: bool) -> tuple[bool, int | None, float | None]:
-    """Validated (rank?, top, min_margin) for the core."""
+    """Validated (rank by margin?, top, min_margin) for the core."""
+    if rank == "quality":
+        return False, None, None
     if rank not in (None, "margin"):
-        raise InvalidGraspError(f"rank {rank!r}: expected 'margin'", kind="bad-rank")
+        raise InvalidGraspError(f"rank {rank!r}: expected 'margin' or 'quality'", kind="bad-rank")
     ranked = rank == "margin" or top is not None or min_margin is not None
     if not ranked:
         return False, None, None

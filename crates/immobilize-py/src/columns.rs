@@ -55,6 +55,7 @@ pub fn grasp_columns<'py>(py: Python<'py>, rows: &[Grasp]) -> PyResult<Bound<'py
     let mut fingers = vec![0u8; g];
     let mut redundant = vec![false; g];
     let mut rounded = vec![false; g];
+    let quality: Vec<f64> = rows.iter().map(|r| r.quality).collect();
     let second = rows.first().is_some_and(|r| r.meet.is_some());
     let (mut meet, mut area, mut radius, mut clearance) = if second {
         (vec![f64::NAN; g * 2], vec![f64::NAN; g], vec![f64::NAN; g], vec![f64::NAN; g])
@@ -117,6 +118,7 @@ pub fn grasp_columns<'py>(py: Python<'py>, rows: &[Grasp]) -> PyResult<Bound<'py
     d.set_item("fingers", fingers.into_pyarray(py))?;
     d.set_item("redundant", redundant.into_pyarray(py))?;
     d.set_item("t_rounded", rounded.into_pyarray(py))?;
+    d.set_item("quality", quality.into_pyarray(py))?;
     if ranked {
         d.set_item("margin", margin.into_pyarray(py))?;
         d.set_item("t_min", t_min.into_pyarray(py).reshape([g, 4])?)?;

@@ -88,7 +88,7 @@ pub struct Query {
 #[pymethods]
 impl Query {
     #[new]
-    #[pyo3(signature = (kind="form", mu=None, max_fingers=None, include_redundant=false, rank=false, top=None, min_margin=None, sample=None, seed=0, algorithm="auto", witnesses=true))]
+    #[pyo3(signature = (kind="form", mu=None, max_fingers=None, include_redundant=false, rank=false, top=None, min_margin=None, sample=None, seed=0, algorithm="auto", witnesses=true, min_quality=None, by_quality=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -103,6 +103,8 @@ impl Query {
         seed: u64,
         algorithm: &str,
         witnesses: bool,
+        min_quality: Option<f64>,
+        by_quality: bool,
     ) -> PyResult<Query> {
         let algorithm = match algorithm {
             "auto" => Algorithm::Fast,
@@ -114,8 +116,13 @@ impl Query {
         if let Some(k) = max_fingers {
             q = q.max_fingers(k);
         }
-        if rank || top.is_some() || min_margin.is_some() {
+        if by_quality {
+            q = q.by_quality(top);
+        } else if rank || top.is_some() || min_margin.is_some() {
             q = q.ranked(Rank { top, min_margin: min_margin.unwrap_or(0.0) });
+        }
+        if let Some(m) = min_quality {
+            q = q.min_quality(m);
         }
         if let Some(k) = sample {
             q = q.sampled(k, seed);

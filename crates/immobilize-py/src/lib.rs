@@ -113,6 +113,10 @@ impl Polygon {
         }
         d.set_item("second_order", v.second_order)?;
         d.set_item("margin", v.margin)?;
+        d.set_item("quality", v.quality)?;
+        if let Some(q) = v.force_quality {
+            d.set_item("force_quality", q)?;
+        }
         match &v.form_certificate {
             Some(c) => d.set_item("form_certificate", certificate(py, c)?)?,
             None => d.set_item("form_certificate", py.None())?,

@@ -133,7 +133,7 @@ fn main() {
         println!("  {label}: {} of them, {:.3} us ({k})", sub.len(), 1e6 * t0.elapsed().as_secs_f64() / sub.len().max(1) as f64);
     }
     let gs: Vec<Grasp> = sample.iter().map(|f| Grasp {
-        features: f.clone(), redundant: false, witness: table.witness(f), meet: None, region: None }).collect();
+        features: f.clone(), redundant: false, witness: table.witness(f), meet: None, region: None, quality: f64::NAN }).collect();
     let shape = RecordShape::new(RecordFormat::Jsonl, &RecordKind::Form);
     let mut buf = Vec::with_capacity(1 << 20);
     let t1 = Instant::now();

@@ -22,12 +22,15 @@ pub struct Grasp {
     pub meet: Option<Box<Meet>>,
     /// Ranked form-closure records: the most robust region, whose centre is the witness.
     pub region: Option<Box<Region>>,
+    /// The wrench-space quality of the witness ([`crate::closure::quality`]); NaN when
+    /// not computed (no witness).
+    pub quality: f64,
 }
 
 impl Grasp {
     /// A combination without a witness (yet).
     pub fn combination(features: Vec<Feature>, redundant: bool) -> Grasp {
-        Grasp { features, redundant, witness: Vec::new(), meet: None, region: None }
+        Grasp { features, redundant, witness: Vec::new(), meet: None, region: None, quality: f64::NAN }
     }
 }
 

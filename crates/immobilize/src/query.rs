@@ -94,6 +94,11 @@ pub struct Query {
     pub algorithm: Algorithm,
     /// Build a witness placement for every grasp (counting never does).
     pub witnesses: bool,
+    /// Keep only grasps whose witness has at least this quality
+    /// ([`crate::closure::quality`]); counts then come from the listed grasps.
+    pub min_quality: Option<f64>,
+    /// Report the grasps best quality first (`Some(top)`: the first `top` only).
+    pub by_quality: Option<Option<usize>>,
 }
 
 impl Query {
@@ -108,6 +113,8 @@ impl Query {
             sample: None,
             algorithm: Algorithm::Fast,
             witnesses: true,
+            min_quality: None,
+            by_quality: None,
         }
     }
 
@@ -133,6 +140,21 @@ impl Query {
 
     pub fn witnesses(self, yes: bool) -> Query {
         Query { witnesses: yes, ..self }
+    }
+
+    /// Keep only grasps of at least quality `q`.
+    pub fn min_quality(self, q: f64) -> Query {
+        Query { min_quality: Some(q), ..self }
+    }
+
+    /// Best quality first; `top`: the first `top` grasps only.
+    pub fn by_quality(self, top: Option<usize>) -> Query {
+        Query { by_quality: Some(top), ..self }
+    }
+
+    /// Does the answer read the grasps' qualities (a filter or a ranking by quality)?
+    pub fn reads_quality(&self) -> bool {
+        self.min_quality.is_some() || self.by_quality.is_some()
     }
 
     /// Whether the query asks for the plain stream of minimal or redundant combinations
@@ -177,6 +199,17 @@ impl Query {
             }
             Kind::Force(mu) => crate::closure::validate_mu(mu).map_err(QueryError::Finger)?,
             Kind::Form => {}
+        }
+        if let Some(q) = self.min_quality {
+            if !q.is_finite() || q < 0.0 {
+                return invalid(format!("min_quality = {q}: expected a finite number >= 0"));
+            }
+        }
+        if self.by_quality.is_some() && self.rank.is_some() {
+            return invalid("rank by margin or by quality, not both".into());
+        }
+        if self.reads_quality() && !self.witnesses {
+            return invalid("the quality is of a witness: min_quality and ranking by quality need witnesses".into());
         }
         if self.sample.is_some() && (self.kind != Kind::Form || self.rank.is_some()) {
             return invalid("sampling (sample=K) is for form closure: no mu, no second order, no ranking".into());

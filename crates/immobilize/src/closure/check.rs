@@ -37,6 +37,11 @@ pub struct GraspVerdict {
     /// Only for form-closure grasps: the exact robustness radius of the placement (see
     /// [`super::region::placement_margin`]).
     pub margin: Option<f64>,
+    /// The wrench-space quality of the placement with frictionless fingers
+    /// ([`super::quality`]), 0 unless in form closure.
+    pub quality: f64,
+    /// The same with the friction cones of `mu`, when a friction coefficient was given.
+    pub force_quality: Option<f64>,
 }
 
 /// Checks a friction coefficient: finite (guaranteed by construction) and `>= 0`.
@@ -116,6 +121,12 @@ pub fn check_valid_grasp(
         second_order,
         second_order_method,
         margin,
+        quality: if form_closure { super::quality::quality(part, fingers, 0.0) } else { 0.0 },
+        force_quality: match (mu, force_closure) {
+            (Some(m), Some(true)) => Some(super::quality::quality(part, fingers, m.value())),
+            (Some(_), _) => Some(0.0),
+            _ => None,
+        },
     }
 }
 

@@ -11,10 +11,13 @@
 //!   unit, with the grasp staying in form closure
 //!   ([`region::placement_margin`]), and whether a whole box of placements holds
 //!   ([`region::region_holds`]), thesis chapter 7.
+//! - The quality: Ferrari and Canny's epsilon of the unit contact wrenches
+//!   ([`quality::quality`]).
 
 mod batch;
 mod check;
 pub mod positive_span;
+pub mod quality;
 pub mod region;
 pub mod second_order;
 

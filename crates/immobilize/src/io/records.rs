@@ -111,12 +111,12 @@ impl RecordShape {
         };
         let header: &'static [u8] = match (format, kind) {
             (RecordFormat::Jsonl, _) => b"",
-            (RecordFormat::Csv, RecordKind::Form) => b"kind,features,fingers,redundant,witness\n",
-            (RecordFormat::Csv, RecordKind::FormRanked) => b"kind,features,fingers,redundant,witness,margin,region\n",
+            (RecordFormat::Csv, RecordKind::Form) => b"kind,features,fingers,redundant,witness,quality\n",
+            (RecordFormat::Csv, RecordKind::FormRanked) => b"kind,features,fingers,redundant,witness,margin,region,quality\n",
             (RecordFormat::Csv, RecordKind::SecondOrder) => {
-                b"kind,features,fingers,redundant,witness,via,meet_x,meet_y,region_area,region_radius,clearance\n"
+                b"kind,features,fingers,redundant,witness,via,meet_x,meet_y,region_area,region_radius,clearance,quality\n"
             }
-            (RecordFormat::Csv, RecordKind::Force { .. }) => b"kind,features,fingers,redundant,witness,mu\n",
+            (RecordFormat::Csv, RecordKind::Force { .. }) => b"kind,features,fingers,redundant,witness,mu,quality\n",
         };
         RecordShape { format, head, tail, header }
     }
@@ -545,6 +545,23 @@ impl RecordFormat {
                 out.extend_from_slice(tail);
             }
         }
+        // The quality closes the record: `, "quality": q}` (JSONL) or the last column.
+        let closing: &[u8] = match self {
+            RecordFormat::Jsonl => b"}\n",
+            RecordFormat::Csv => b"\n",
+        };
+        if g.quality.is_finite() || self == RecordFormat::Csv {
+            debug_assert!(out.ends_with(closing));
+            out.truncate(out.len() - closing.len());
+            match self {
+                RecordFormat::Jsonl => out.extend_from_slice(b", \"quality\": "),
+                RecordFormat::Csv => out.push(b','),
+            }
+            if g.quality.is_finite() {
+                num(out, g.quality);
+            }
+            out.extend_from_slice(closing);
+        }
     }
 }
 
@@ -628,6 +645,7 @@ mod tests {
             witness: vec![Finger::edge(0, 0.25), Finger::edge(2, 0.25), Finger::edge(5, 1.0 / 3.0), Finger::edge(7, 0.25)],
             meet: None,
             region: None,
+            quality: f64::NAN,
         };
         let mut jsonl = Vec::new();
         super::RecordFormat::Jsonl.render(&g, &mut jsonl);

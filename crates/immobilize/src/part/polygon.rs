@@ -81,6 +81,9 @@ pub struct Polygon {
     straight: Vec<bool>,
     /// The bounding box of `vertices` (read once per combination by the regions).
     working_box: [f64; 4],
+    /// The area centroid and the torque length of the quality
+    /// ([`crate::closure::quality`]), in the working frame.
+    frame: ([f64; 2], f64),
 }
 
 impl Polygon {
@@ -121,7 +124,8 @@ impl Polygon {
         let scale = working_scale(&vertices);
         let working = if scale == 0 { vertices.clone() } else { vertices.iter().map(|v| [ldexp(v[0], -i64::from(scale)), ldexp(v[1], -i64::from(scale))]).collect() };
         let working_box = bounding_box(&working);
-        Ok(Polygon { vertices: working, given: vertices, scale, orientation, concave, straight, working_box })
+        let frame = crate::closure::quality::torque_frame(&working);
+        Ok(Polygon { vertices: working, given: vertices, scale, orientation, concave, straight, working_box, frame })
     }
 
     /// The exponent of the working frame: routines read the part times `2^-scale`.
@@ -204,6 +208,11 @@ impl Polygon {
     pub fn edge_length(&self, i: usize) -> f64 {
         let (a, b) = self.edge(i);
         (b[0] - a[0]).hypot(b[1] - a[1])
+    }
+    /// The area centroid and the largest distance from it to a vertex (the torque length
+    /// of the quality), in the working frame.
+    pub fn torque_frame(&self) -> ([f64; 2], f64) {
+        self.frame
     }
     /// `[xmin, ymin, xmax, ymax]` in the working frame.
     pub fn working_bbox(&self) -> [f64; 4] {

@@ -18,6 +18,8 @@ pub(crate) mod second_order;
 
 use std::io;
 
+use rayon::prelude::*;
+
 use crate::closure::validate_mu;
 use crate::grasp::{combination_type, Grasp, Interval, PatchRegion, Region};
 use crate::part::{Feature, Finger, Part, Polygon};
@@ -95,12 +97,92 @@ impl Polygon {
     fn region_in_part_units(&self, r: Region) -> Region {
         Region { margin: self.to_part_length(r.margin), ..r }
     }
+
+    /// The quality of every grasp with a witness ([`crate::closure::quality`]), then the
+    /// query's quality filter.
+    fn qualify(&self, q: &Query, gs: &mut Vec<Grasp>) {
+        let mu = match &q.kind {
+            Kind::Force(mu) => mu.value(),
+            _ => 0.0,
+        };
+        let fill = |g: &mut Grasp| {
+            if !g.witness.is_empty() {
+                g.quality = crate::closure::quality::quality(self, &g.witness, mu);
+            }
+        };
+        if gs.len() >= 256 {
+            gs.par_iter_mut().for_each(fill);
+        } else {
+            gs.iter_mut().for_each(fill);
+        }
+        if let Some(m) = q.min_quality {
+            gs.retain(|g| g.quality >= m);
+        }
+    }
+
+    /// The grasps of `q` (with their qualities) best quality first, the first `top` when
+    /// asked; ties keep the enumeration's order.
+    fn by_quality(&self, q: &Query, top: Option<usize>, progress: Progress<'_>) -> io::Result<Vec<Grasp>> {
+        let plain = Query { by_quality: None, ..q.clone() };
+        let mut all: Vec<Grasp> = Vec::new();
+        let best_first = |a: &Grasp, b: &Grasp| b.quality.total_cmp(&a.quality);
+        self.grasps(
+            &plain,
+            &mut |gs| {
+                all.extend_from_slice(gs);
+                if let Some(k) = top {
+                    // Bounded memory for top K: keep the best K of what came so far.
+                    if all.len() >= 2 * k.max(RANK_KEEP) {
+                        all.sort_by(best_first);
+                        all.truncate(k);
+                    }
+                }
+                Ok(())
+            },
+            progress,
+        )?;
+        all.sort_by(best_first);
+        if let Some(k) = top {
+            all.truncate(k);
+        }
+        Ok(all)
+    }
+
+    /// The grasps of `q` as the routines give them (no quality, no quality filter).
+    fn grasps_bare(&self, q: &Query, emit: &mut dyn FnMut(&[Grasp]) -> io::Result<()>, progress: Progress<'_>) -> io::Result<()> {
+        match Job::of(q)? {
+            Job::Ranked(o, r) => self.ranked(o, r, progress)?.chunks(CHUNK).try_for_each(emit),
+            Job::Sampled(o, k, seed) => form::sample(self, o, k, seed, progress)?.chunks(CHUNK).try_for_each(emit),
+            Job::Form(o) => form::batches(self, o, emit, progress),
+            Job::Force(o) => force::batches(self, &o, emit, progress),
+            Job::SecondOrder(o) => second_order::batches(self, o, emit, progress),
+        }
+    }
 }
+
+/// The ranking by quality with `top` sorts once this many grasps wait (at least).
+const RANK_KEEP: usize = 65_536;
 
 impl Enumerate for Polygon {
     type Grasp = Grasp;
 
     fn count(&self, q: &Query, progress: Progress<'_>) -> io::Result<Counts> {
+        if let Some(top) = q.by_quality {
+            return Ok(by_type(&self.by_quality(q, top, progress)?));
+        }
+        if q.min_quality.is_some() {
+            // Counted from the listed grasps: the quality is of their witnesses.
+            let mut counts = Counts::new();
+            self.grasps(
+                q,
+                &mut |gs| {
+                    gs.iter().for_each(|g| *counts.entry(combination_type(&g.features)).or_default() += 1);
+                    Ok(())
+                },
+                progress,
+            )?;
+            return Ok(counts);
+        }
         match Job::of(&q.clone().witnesses(false))? {
             Job::Form(o) => form::count(self, o, progress),
             Job::Force(o) => force::count(self, &o, progress),
@@ -123,17 +205,30 @@ impl Enumerate for Polygon {
     }
 
     fn grasps(&self, q: &Query, emit: &mut dyn FnMut(&[Grasp]) -> io::Result<()>, progress: Progress<'_>) -> io::Result<()> {
-        match Job::of(q)? {
-            Job::Ranked(o, r) => self.ranked(o, r, progress)?.chunks(CHUNK).try_for_each(emit),
-            Job::Sampled(o, k, seed) => form::sample(self, o, k, seed, progress)?.chunks(CHUNK).try_for_each(emit),
-            Job::Form(o) => form::batches(self, o, emit, progress),
-            Job::Force(o) => force::batches(self, &o, emit, progress),
-            Job::SecondOrder(o) => second_order::batches(self, o, emit, progress),
+        if let Some(top) = q.by_quality {
+            return self.by_quality(q, top, progress)?.chunks(CHUNK).try_for_each(emit);
         }
+        if !q.witnesses {
+            return self.grasps_bare(q, emit, progress);
+        }
+        self.grasps_bare(
+            q,
+            &mut |gs| {
+                let mut v = gs.to_vec();
+                self.qualify(q, &mut v);
+                if v.is_empty() {
+                    Ok(())
+                } else {
+                    emit(&v)
+                }
+            },
+            progress,
+        )
     }
 
     /// Form closure streams through the pipeline of [`form`]: the calling thread
-    /// enumerates while the workers build each batch's witnesses and render it.
+    /// enumerates while the workers build each batch's witnesses and their qualities, and
+    /// render it.
     fn grasps_rendered<T: Send>(
         &self,
         q: &Query,
@@ -142,7 +237,14 @@ impl Enumerate for Polygon {
         progress: Progress<'_>,
     ) -> io::Result<()> {
         match Job::of(q)? {
-            Job::Form(o) => form::pipelined(self, o, &|b: Vec<Grasp>| render(&b), emit, progress),
+            Job::Form(o) if q.by_quality.is_none() && q.witnesses => {
+                let finish = |mut b: Vec<Grasp>| {
+                    self.qualify(q, &mut b);
+                    render(&b)
+                };
+                form::pipelined(self, o, &finish, emit, progress)
+            }
+            Job::Form(o) if q.by_quality.is_none() => form::pipelined(self, o, &|b: Vec<Grasp>| render(&b), emit, progress),
             _ => render_batches(self, q, render, emit, progress),
         }
     }

@@ -276,7 +276,7 @@ pub(crate) fn grasp(part: &Polygon, t: &Table, mu: &ExactParam, pairs: &PairSet,
         };
         sort_fingers(padded(self::witness(part, t, mu, &p), t.features[extra as usize]))
     };
-    Grasp { features, redundant: h.redundant, witness, meet: None, region: None }
+    Grasp { features, redundant: h.redundant, witness, meet: None, region: None, quality: f64::NAN }
 }
 
 /// Every extreme separating ray of a pair that does not close (its exact positive-span

@@ -99,7 +99,7 @@ pub fn enumerate_four_edges(
     let mut out = |f: [Feature; 4]| -> std::io::Result<()> {
         debug_assert!(table.admits(&f), "{f:?}");
         let witness = if witnesses { table.witness(&f) } else { Vec::new() };
-        emit(Grasp { features: f.to_vec(), redundant: false, witness, meet: None, region: None })
+        emit(Grasp { features: f.to_vec(), redundant: false, witness, meet: None, region: None, quality: f64::NAN })
     };
     // Per pair (a, b): third edges making a negative / positive triple.
     for a in (0..n).filter(|&a| ok[a]) {

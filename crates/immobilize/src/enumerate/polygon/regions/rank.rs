@@ -114,7 +114,7 @@ fn rank_pass(
                     let witness = r.centre(&g.features);
                     let m = r.margin;
                     Some(Ranked(
-                        Grasp { features: g.features.clone(), redundant: false, witness, meet: None, region: Some(Box::new(r)) },
+                        Grasp { features: g.features.clone(), redundant: false, witness, meet: None, region: Some(Box::new(r)), quality: f64::NAN },
                         m,
                     ))
                 })

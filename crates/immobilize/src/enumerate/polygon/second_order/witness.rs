@@ -274,7 +274,7 @@ pub(crate) fn triple_grasp(g: &Geometry<'_>, tr: [usize; 3], witnesses: bool) ->
         .fold(f64::INFINITY, f64::min)
         .max(0.0);
     let meet = in_part_units(g.part, Meet { via: Via::Concurrent, point, area: region_area(&hp), radius, clearance: clear });
-    Grasp { features, redundant: false, witness, meet: Some(Box::new(meet)), region: None }
+    Grasp { features, redundant: false, witness, meet: Some(Box::new(meet)), region: None, quality: f64::NAN }
 }
 
 /// The witness of a candidate.
@@ -364,6 +364,7 @@ pub(crate) fn cand_grasp(g: &Geometry<'_>, c: &Cand, form: &[(Vec<Feature>, Vec<
         witness,
         meet: Some(Box::new(in_part_units(g.part, Meet { via, point, area, radius, clearance: clear }))),
         region: None,
+        quality: f64::NAN,
     }
 }
 

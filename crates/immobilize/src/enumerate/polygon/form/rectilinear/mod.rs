@@ -200,7 +200,7 @@ pub fn enumerate_rectilinear_four_edges(
                 f.sort();
                 debug_assert!(table.admits(&f), "{f:?}");
                 let witness = if witnesses { table.witness(&f) } else { Vec::new() };
-                emit(Grasp { features: f.to_vec(), redundant: false, witness, meet: None, region: None })?;
+                emit(Grasp { features: f.to_vec(), redundant: false, witness, meet: None, region: None, quality: f64::NAN })?;
             }
         }
     }
