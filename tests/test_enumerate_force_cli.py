@@ -38,7 +38,7 @@ def test_force_records_csv_and_count_agree():
         assert not r["redundant"] and r["fingers"] == len(r["features"]) <= 3
     c = _run("enumerate", PART, "--kind", "force", "--mu", "0.3", "--format", "csv")
     rows = list(csv.DictReader(io.StringIO(c.stdout)))
-    assert list(rows[0]) == ["kind", "features", "fingers", "redundant", "witness", "mu"]
+    assert list(rows[0]) == ["kind", "features", "fingers", "redundant", "witness", "mu", "quality"]
     assert [r["features"].split() for r in rows] == [r["features"] for r in records]
     assert {r["mu"] for r in rows} == {"0.3"}
     n = _run("enumerate", PART, "--kind", "force", "--mu", "0.3", "--count")

@@ -324,7 +324,7 @@ def _grown_box(P, ms, reg):
 @pytest.mark.parametrize("name", NAMES)
 def test_most_robust_regions_hold(name):
     """Every checked combination's region holds by the reference, lies inside the open
-    edges, has the margin as its smallest half-width and the witness at its centre; the
+    edges, has the margin as its smallest half-width and the witness near its centre; the
     ranked row agrees and its witness is in form closure; the engine's exact box test
     agrees; the box grown by ``GROW`` times the margin on every finger fails (margin
     within that of the supremum)."""
@@ -376,7 +376,9 @@ def test_most_robust_regions_hold(name):
             length = edge_length(P, int(ms[j][1:]))
             halves.append(0.5 * (hi - lo) * length)
             w = reg["witness"][j].t
-            assert lo <= w <= hi and abs(w - (lo + 0.5 * (hi - lo))) <= 1e-15, (name, ms, iv, w)
+            # The recommended placement: within a quarter of the half-width of the middle.
+            mid = lo + 0.5 * (hi - lo)
+            assert lo <= w <= hi and abs(w - mid) <= 0.125 * (hi - lo) + 1e-15, (name, ms, iv, w)
             assert float(row["t_min"][j]) == lo and float(row["t_max"][j]) == hi, (name, ms)
             assert float(row["t"][j]) == w, (name, ms, float(row["t"][j]), w)
         assert all(h >= margin * (1 - REL) for h in halves), (name, ms, margin, halves)
@@ -671,9 +673,10 @@ def radius_results(name):
         if not res.form_closure or m is None or not m > 0:
             out.append((ms, fingers, m, None, None, ["not form closure or no margin"]))
             continue
-        if region_margin is not None and not m >= region_margin * (1 - REL):
-            # the box of half-width margin about the centre lies inside the region
-            problems.append(f"radius {m!r} below the region's margin {region_margin!r}")
+        if region_margin is not None and not m >= 0.75 * region_margin * (1 - REL):
+            # The recommended placement sits within a quarter of each half-width of the
+            # region's centre (a short decimal): 3/4 of the region lies about it.
+            problems.append(f"radius {m!r} below 3/4 of the region's margin {region_margin!r}")
         cap = min(min(t, 1 - t) * edge_length(P, int(f[1:])) for f, t in fingers if _is_edge(f))
         if not m <= cap * (1 + REL) + slack:
             problems.append(f"radius {m!r} beyond the distance {cap!r} to an edge end")
@@ -694,8 +697,8 @@ def radius_results(name):
 def test_check_margin_is_the_radius(name):
     """``check(...).margin`` is the L-infinity robustness radius: the box of that
     half-width (1 - 1e-9) about the placement holds, the box of (1 + 1e-6) fails or
-    leaves an edge; it is at least the region's margin at the region's centre, and at
-    most the distance to the nearest edge end."""
+    leaves an edge; it is at least 3/4 of the region's margin at the region's recommended
+    placement, and at most the distance to the nearest edge end."""
     bad = [r for r in radius_results(name) if r[5]]
     assert not bad, f"{name}: {len(bad)} check margins are not the radius, e.g. {bad[:3]}"
 
@@ -823,7 +826,7 @@ def test_cli_ranked_records(cli_part, tmp_path):
     # CSV
     c = _run("enumerate", path, "--rank", "margin", "--top", K, "--format", "csv")
     assert c.returncode == 0, c.stderr
-    assert c.stdout.splitlines()[0] == "kind,features,fingers,redundant,witness,margin,region"
+    assert c.stdout.splitlines()[0] == "kind,features,fingers,redundant,witness,margin,region,quality"
     table = list(csv.DictReader(io.StringIO(c.stdout)))
     assert len(table) == len(recs)
     for line, rec in zip(table, recs):

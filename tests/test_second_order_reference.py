@@ -886,9 +886,9 @@ def cli_part(request, tmp_path):
 
 
 RECORD_FIELDS = {"kind", "features", "fingers", "redundant", "witness", "via", "meet",
-                 "meet_region", "clearance"}
+                 "meet_region", "clearance", "quality"}
 CSV_HEADER = ("kind,features,fingers,redundant,witness,via,meet_x,meet_y,region_area,"
-              "region_radius,clearance")
+              "region_radius,clearance,quality")
 
 
 def _record_fingers(rec):

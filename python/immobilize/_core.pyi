@@ -98,6 +98,7 @@ class Query:
         max_fingers: int | None = None, include_redundant: bool = False, rank: bool = False,
         top: int | None = None, min_margin: float | None = None, sample: int | None = None,
         seed: int = 0, algorithm: str = "auto", witnesses: bool = True,
+        min_quality: float | None = None, by_quality: bool = False,
     ) -> None: ...
     @property
     def kind(self) -> str: ...

@@ -676,6 +676,7 @@ def _verdict(mu, result, units, compact: bool = False) -> str:
         parts.append(f"2nd order {yes[result.second_order]}")
         if result.margin is not None:
             parts.append(f"margin {result.margin:.3g}{' ' + units if units else ''}")
+        parts.append(f"quality {_quality(result):.2g}")
         return " \u00b7 ".join(parts)
     parts = [f"form closure: {yes[result.form_closure]}"]
     if result.force_closure is not None:
@@ -683,7 +684,13 @@ def _verdict(mu, result, units, compact: bool = False) -> str:
     parts.append(f"second order: {yes[result.second_order]}")
     if result.margin is not None:
         parts.append(f"margin {result.margin:.4g}{' ' + units if units else ''}")
+    parts.append(f"quality {_quality(result):.3g}")
     return " | ".join(parts)
+
+
+def _quality(result) -> float:
+    """The quality a legend shows: with friction when the check had ``mu``."""
+    return result.force_quality if result.force_quality is not None else result.quality
 
 
 def _wrap(text: str, width_px: float, font_px: float) -> list[str]:

@@ -266,6 +266,8 @@ def _page(part, mu, title, counts, total, tables, chosen, max_rows) -> str:
                '<th data-col="3" data-type="text">features</th>'
                '<th data-col="4" data-type="text">witness</th>'
                f'<th data-col="5" data-type="num">margin{f" ({esc(units)})" if units else ""}</th>'
+               '<th data-col="6" data-type="num" title="wrench-space quality of the witness '
+               '(Ferrari-Canny epsilon, docs/theory.md)">quality</th>'
                "</tr></thead><tbody></tbody></table>")
     out.append('<noscript><p>The table needs JavaScript; <code>immobilize enumerate PART '
                "--format jsonl</code> gives the same records.</p></noscript>")
@@ -324,14 +326,16 @@ def _table_data(tables: dict, units: str) -> dict:
         vertex = table.rows["is_vertex"].tolist()
         ts = table.rows["t"].tolist()
         margins = table.margins.tolist()
+        qualities = table.rows["quality"].tolist()
         for j, k in enumerate(table.rows["fingers"].tolist()):
             names = [("v" if vertex[j][i] else "e") + str(features[j][i]) for i in range(k)]
             witness = " ".join(name if vertex[j][i] else f"{name}:{ts[j][i]:.6g}"
                                for i, name in enumerate(names))
-            m = margins[j]
+            m, q = margins[j], qualities[j]
             rows.append([kind, j + 1, types[j], " ".join(names), witness,
-                         None if math.isnan(m) else float(f"{m:.6g}")])
-    return {"columns": ["kind", "#", "type", "features", "witness", "margin"],
+                         None if math.isnan(m) else float(f"{m:.6g}"),
+                         None if math.isnan(q) else float(f"{q:.4g}")])
+    return {"columns": ["kind", "#", "type", "features", "witness", "margin", "quality"],
             "units": units, "rows": rows}
 
 
@@ -417,7 +421,7 @@ _JS = r"""
   var kindSel = document.getElementById("grasp-kind");
   var status = document.getElementById("grasp-status");
   var state = {q: "", kind: "", sort: -1, desc: false, page: 0};
-  var names = {kind: 0, number: 1, type: 2, features: 3, witness: 4, margin: 5};
+  var names = {kind: 0, number: 1, type: 2, features: 3, witness: 4, margin: 5, quality: 6};
   var words = rows.map(function (r) {
     var w = {}; w[r[0]] = 1; w[r[2]] = 1;
     r[3].split(" ").forEach(function (f) { w[f] = 1; });

@@ -25,25 +25,6 @@
 
 use crate::part::{Finger, Polygon};
 
-/// The part's area centroid and its largest distance to a vertex, in the working frame.
-pub(crate) fn torque_frame(vertices: &[[f64; 2]]) -> ([f64; 2], f64) {
-    let n = vertices.len();
-    // About the first vertex, for accuracy.
-    let o = vertices[0];
-    let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
-    for i in 0..n {
-        let p = [vertices[i][0] - o[0], vertices[i][1] - o[1]];
-        let q = [vertices[(i + 1) % n][0] - o[0], vertices[(i + 1) % n][1] - o[1]];
-        let w = p[0] * q[1] - q[0] * p[1];
-        a2 += w;
-        cx += (p[0] + q[0]) * w;
-        cy += (p[1] + q[1]) * w;
-    }
-    let c = if a2 != 0.0 && a2.is_finite() { [o[0] + cx / (3.0 * a2), o[1] + cy / (3.0 * a2)] } else { o };
-    let rho = vertices.iter().map(|v| (v[0] - c[0]).hypot(v[1] - c[1])).fold(0.0, f64::max);
-    (c, if rho > 0.0 && rho.is_finite() { rho } else { 1.0 })
-}
-
 /// The unit contact wrenches of a placement (friction-cone edges when `mu > 0`).
 pub fn contact_wrenches(part: &Polygon, fingers: &[Finger], mu: f64) -> Vec<[f64; 3]> {
     let (c, rho) = part.torque_frame();

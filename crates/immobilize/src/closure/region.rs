@@ -243,7 +243,12 @@ impl<'a> Flags<'a> {
     /// The circuits of a combination's normals, computed once for all its boxes (they
     /// depend on the normals only).
     pub(crate) fn new(part: &'a Polygon, features: &'a [Feature]) -> Flags<'a> {
-        let approx_ns = normals::<Approx>(part, features);
+        Flags::with_normals(part, features, normals::<Approx>(part, features))
+    }
+
+    /// [`Flags::new`] with the combination's filtered normals already at hand (those of
+    /// `normals::<Approx>(part, features)`, say from a table of every feature's).
+    pub(crate) fn with_normals(part: &'a Polygon, features: &'a [Feature], approx_ns: Vec<Normal<Approx>>) -> Flags<'a> {
         let approx = circuits(&approx_ns);
         Flags { part, features, approx_ns, approx, exact_ns: std::cell::OnceCell::new(), exact: std::cell::OnceCell::new(), covered: std::cell::OnceCell::new() }
     }

@@ -82,7 +82,7 @@ pub struct Polygon {
     /// The bounding box of `vertices` (read once per combination by the regions).
     working_box: [f64; 4],
     /// The area centroid and the torque length of the quality
-    /// ([`crate::closure::quality`]), in the working frame.
+    /// (`closure::quality`), in the working frame.
     frame: ([f64; 2], f64),
 }
 
@@ -124,7 +124,7 @@ impl Polygon {
         let scale = working_scale(&vertices);
         let working = if scale == 0 { vertices.clone() } else { vertices.iter().map(|v| [ldexp(v[0], -i64::from(scale)), ldexp(v[1], -i64::from(scale))]).collect() };
         let working_box = bounding_box(&working);
-        let frame = crate::closure::quality::torque_frame(&working);
+        let frame = torque_frame(&working);
         Ok(Polygon { vertices: working, given: vertices, scale, orientation, concave, straight, working_box, frame })
     }
 
@@ -228,6 +228,25 @@ impl Polygon {
         let b = self.working_bbox();
         (b[2] - b[0]).hypot(b[3] - b[1])
     }
+}
+
+/// The part's area centroid and its largest distance to a vertex, in the working frame.
+fn torque_frame(vertices: &[[f64; 2]]) -> ([f64; 2], f64) {
+    let n = vertices.len();
+    // About the first vertex, for accuracy.
+    let o = vertices[0];
+    let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let p = [vertices[i][0] - o[0], vertices[i][1] - o[1]];
+        let q = [vertices[(i + 1) % n][0] - o[0], vertices[(i + 1) % n][1] - o[1]];
+        let w = p[0] * q[1] - q[0] * p[1];
+        a2 += w;
+        cx += (p[0] + q[0]) * w;
+        cy += (p[1] + q[1]) * w;
+    }
+    let c = if a2 != 0.0 && a2.is_finite() { [o[0] + cx / (3.0 * a2), o[1] + cy / (3.0 * a2)] } else { o };
+    let rho = vertices.iter().map(|v| (v[0] - c[0]).hypot(v[1] - c[1])).fold(0.0, f64::max);
+    (c, if rho > 0.0 && rho.is_finite() { rho } else { 1.0 })
 }
 
 fn bounding_box(vertices: &[[f64; 2]]) -> [f64; 4] {

@@ -170,11 +170,16 @@ fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat
     let mut hi = ub;
     let (mut f_lo, mut f_hi) = (pair.slack(lo).map_or(0.0, |x| x.0), pair.slack(hi).map_or(f64::NAN, |x| x.0));
     let mut side = 0i8;
-    for _ in 0..80 {
-        if !(hi - lo > hi * (1.0 / 17_179_869_184.0)) {
+    // A step that does not halve the bracket is followed by a bisection: never slower
+    // than twice the bisection (the slack can be flat, even exactly 0, near its root).
+    let mut bisect = false;
+    for _ in 0..160 {
+        let width = hi - lo;
+        if !(width > hi * (1.0 / 17_179_869_184.0)) {
             break;
         }
-        let mut d = if f_hi.is_finite() && f_lo > f_hi { lo + (hi - lo) * (f_lo / (f_lo - f_hi)) } else { 0.5 * (lo + hi) };
+        let secant = !bisect && f_hi <= 0.0 && f_lo > 0.0;
+        let mut d = if secant { lo + width * (f_lo / (f_lo - f_hi)) } else { 0.5 * (lo + hi) };
         // A step onto an end (a root at `hi`: the slack is often exactly 0 at the upper
         // bound) is pulled inside by a tolerance, which then ends the search.
         let tol = hi * (1.0 / 68_719_476_736.0);
@@ -204,6 +209,7 @@ fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat
                 side = -1;
             }
         }
+        bisect = !(hi - lo <= 0.5 * width);
     }
     Some(ArcBox { start: best[..k].to_vec(), delta: lo, pair: (0, 0) })
 }
@@ -295,13 +301,17 @@ pub fn margin_upper_bound(part: &Polygon, features: &[Feature]) -> f64 {
 /// form closure. `beat`: skip pairs of circuits that cannot exceed this half-width (pass
 /// 0 for the full answer; with `beat > 0` a `None` may also mean "no better than beat").
 pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Region> {
+    best_region_of(Flags::new(part, features), part, features, beat)
+}
+
+/// [`best_region`] with the combination's box tests prepared (their circuits).
+pub(crate) fn best_region_of(flags: Flags<'_>, part: &Polygon, features: &[Feature], beat: f64) -> Option<Region> {
     assert!(features.len() <= 8, "at most 8 features");
     if !features.iter().any(|f| matches!(f, Feature::Edge(_))) {
         let iv = vec![None; features.len()];
         return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.working_diameter(), exact: None });
     }
     // The exact box tests below share the combination's circuits.
-    let flags = Flags::new(part, features);
     let m = model(part, features, flags.weights());
     let dmax = m.edges.iter().flatten().map(|e| 0.5 * e.len).fold(f64::INFINITY, f64::min);
     let mut best: Option<ArcBox> = None;
@@ -324,6 +334,15 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
         };
         let mut failed = 1.0;
         for shrink in [1.0 - 1.0 / 1_048_576.0, 1.0 - 1.0 / 4096.0, 1.0 - 1.0 / 64.0, 0.75, 0.5, 0.25, 0.0625, 1.0 / 1024.0] {
+            // The common case first, one exact test: the first box's maximal extension
+            // holds (and with it the box inside it), the region the steps below give.
+            if failed == 1.0 {
+                let big = intervals_of(&m, &bx, bx.delta * shrink).and_then(|iv| extend(&m, bx.pair, &iv));
+                if let Some(big) = big.filter(|b| flags.holds(b)) {
+                    let margin = half_width(part, features, &big);
+                    return Some(Region { intervals: big, margin, exact: None });
+                }
+            }
             if let Some(mut iv) = holds(shrink) {
                 // Rounding in the doubles' box (thin parts): the largest shrink that the
                 // exact test accepts, by bisection (boxes about one centre are nested).
@@ -376,3 +395,4 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
     }
     Some(Region { intervals: vec![None; features.len()], margin: 0.0, exact: Some(w) })
 }
+

@@ -17,6 +17,7 @@ use crate::part::{Feature, Finger, Polygon};
 use crate::wrench::WrenchSet;
 use crate::wrench::normals::{circuits, normals, Circuit, Normal};
 use super::rectilinear::RectModel;
+use crate::closure::region::Flags;
 use super::{admits_form_closure, NormalTable};
 
 impl NormalTable<'_> {
@@ -26,10 +27,25 @@ impl NormalTable<'_> {
     /// intervals, confirmed by the exact test; else the exact rational construction,
     /// rounded and nudged to doubles; else the exact rational placement itself.
     pub fn witness(&self, features: &[Feature]) -> Vec<Finger> {
-        match super::region::best_region(self.part, features, 0.0) {
+        let flags = Flags::with_normals(self.part, features, self.normals_of(features));
+        match super::region::best_region_of(flags, self.part, features, 0.0) {
             Some(r) if r.exact.is_none() && r.margin > 0.0 => r.centre(features),
             _ => self.constructed_witness(features),
         }
+    }
+
+    /// The filtered normals of a combination, from the table (as
+    /// `normals::<Approx>(part, features)` computes them).
+    fn normals_of(&self, features: &[Feature]) -> Vec<Normal<Approx>> {
+        let mut out = Vec::with_capacity(features.len() * 2);
+        for (k, f) in features.iter().enumerate() {
+            let from: &[Normal<Approx>] = match *f {
+                Feature::Edge(e) => std::slice::from_ref(&self.edges[e]),
+                Feature::Vertex(v) => &self.vertices[v],
+            };
+            out.extend(from.iter().map(|x| Normal { owner: k, ..*x }));
+        }
+        out
     }
 
     /// A placement that holds, built without looking for the region: the routines the
