@@ -78,7 +78,7 @@ def test_counts_table_is_polygon_count(part, page):
 def test_every_grasp_in_the_table(part, page):
     data = _data(page)
     rows = data["rows"]
-    assert data["columns"] == ["kind", "#", "type", "features", "witness", "margin"]
+    assert data["columns"] == ["kind", "#", "type", "features", "witness", "margin", "quality"]
     form = [r for r in rows if r[0] == "form"]
     force = [r for r in rows if r[0] == "force"]
     second = [r for r in rows if r[0] == "second-order"]
@@ -92,6 +92,9 @@ def test_every_grasp_in_the_table(part, page):
     # The margin is Polygon.check's on the (unrounded) witness.
     witness = records_from_array(part.enumerate("form")[:1])[0].witness
     assert form[0][5] == pytest.approx(part.check(witness).margin, rel=1e-5)
+    # The quality is the row's (4 digits), positive for every form witness.
+    assert form[0][6] == pytest.approx(float(part.enumerate("form")["quality"][0]), rel=1e-3)
+    assert all(r[6] is not None and r[6] >= 0 for r in rows)
     assert "cap" not in page.split('id="grasps"')[1].split("<table")[0]
 
 

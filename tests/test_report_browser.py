@@ -118,8 +118,8 @@ def test_drawing_and_table_are_present(site):
     # The part, the best form-closure and the best force-closure grasps.
     assert dom.svgs >= 3
     assert dom.part_outlines and all(len(p.split()) == 10 for p in dom.part_outlines)
-    # The first page of the table: 100 rows of six cells, features and witness filled in.
-    assert len(dom.rows) == 100 and all(len(r) == 6 for r in dom.rows)
+    # The first page of the table: 100 rows of seven cells, features and witness filled in.
+    assert len(dom.rows) == 100 and all(len(r) == 7 for r in dom.rows)
     assert all(r[0] in ("form", "force") and r[3] and r[4] for r in dom.rows)
     assert dom.status.startswith(f"rows 1\u2013100 of {embedded}")
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+from decimal import Decimal
 from fractions import Fraction
 from typing import Iterable
 
@@ -37,8 +38,11 @@ class Polygon(Part):
     Parameters
     ----------
     vertices : array_like, shape (n, 2)
-        Vertex coordinates in file order, either orientation. Converted to a
-        C-contiguous float64 array; the values are used exactly.
+        Vertex coordinates in file order, either orientation. Numbers are used
+        exactly (a double is its dyadic value). ``decimal.Decimal`` coordinates (with
+        ints) mean the decimals they say: the part is decided as those decimals times
+        ``10^k``, exactly (see :attr:`decimals`); the part readers give a file's decimals
+        this way.
     units : str, optional
         Length unit of the coordinates (``"mm"``), reported back and used in margins.
 
@@ -59,9 +63,14 @@ class Polygon(Part):
     type_name = "polygon"
 
     def __init__(self, vertices, units: str | None = None):
+        decimal = _decimal_vertices(vertices)
         array = _as_vertex_array(vertices)
         with core_errors():
-            self._core = _core.Polygon(array)
+            if decimal is None:
+                self._core = _core.Polygon(array)
+            else:
+                scaled, k = decimal
+                self._core = _core.Polygon.with_decimals(scaled, array, k)
         self._units = units
         # Immutable part: fetch once, hand out a read-only view.
         self._vertices = np.array(self._core.vertices, dtype=np.float64)
@@ -90,6 +99,26 @@ class Polygon(Part):
         (3, 2)
         """
         return self._vertices
+
+    @property
+    def decimals(self) -> int:
+        """How many digits after the point the part's decimals have, when it was given as
+        decimals (``decimal.Decimal`` coordinates, or a part file's text): the engine then
+        decides on the part times ``10^decimals``, integers exact as doubles, so the
+        decimal part is what is decided; lengths come back in the part's unit. 0 for
+        parts given as doubles (a double is its dyadic value) and for decimals too long
+        to scale into exact doubles (the nearest doubles decide).
+
+        Examples
+        --------
+        >>> from decimal import Decimal as D
+        >>> Polygon([[D("0"), D("0")], [D("35.1033"), D("19.177")], [D("25.5148"), D("36.7287")],
+        ...          [D("-9.5885"), D("17.5517")]]).decimals
+        4
+        >>> Polygon([[0, 0], [1, 0], [0, 1]]).decimals
+        0
+        """
+        return self._core.decimals
 
     @property
     def units(self) -> str | None:
@@ -493,6 +522,59 @@ def _epsilon(epsilon) -> float:
                                 kind="bad-epsilon")
     return e
 
+
+
+#: Decimal coordinates scaled to integers must stay below this to be exact doubles.
+_EXACT_INTEGERS = 2**53
+
+
+def _decimal_vertices(vertices) -> tuple[np.ndarray, int] | None:
+    """Decimal input means what it says: when some coordinate is a ``decimal.Decimal``
+    (the part readers give them for the decimals of a text file), ``(scaled, k)`` with
+    ``scaled`` the part times ``10^k``, exactly, as integer-valued doubles (``k`` the most
+    digits after the point); the engine decides on ``scaled`` and reports lengths in the
+    file's unit. None for plain numbers (a double is its dyadic value), and when the
+    scaled integers would not be exact doubles (then the nearest doubles decide, as
+    documented in docs/formats.md)."""
+    if isinstance(vertices, np.ndarray) or not isinstance(vertices, (list, tuple)):
+        return None
+    try:
+        flat = [c for v in vertices for c in v]
+    except TypeError:
+        return None
+    if not any(isinstance(c, Decimal) for c in flat):
+        return None
+    if len(flat) != 2 * len(vertices):
+        return None  # ragged: the array check reports it
+    decs = []
+    for c in flat:
+        if isinstance(c, bool):
+            return None
+        if isinstance(c, Decimal):
+            if not c.is_finite():
+                return None  # the engine names the vertex
+            decs.append(c)
+        elif isinstance(c, int):
+            decs.append(Decimal(c))
+        else:
+            return None  # a float beside decimals: the doubles decide
+    # Integer arithmetic only (Decimal's own operations round to its context).
+    parts = []
+    for d in decs:
+        sign, digits, exponent = d.as_tuple()
+        n = int("".join(map(str, digits)) or "0")
+        while exponent < 0 and n and n % 10 == 0:
+            n //= 10
+            exponent += 1
+        parts.append((-n if sign else n, exponent if n else 0))
+    k = max(0, max(-e for _, e in parts))
+    if k > 400 or max(e for _, e in parts) > 400:
+        return None
+    scaled = [n * 10 ** (e + k) for n, e in parts]
+    if any(abs(x) >= _EXACT_INTEGERS for x in scaled):
+        return None
+    ints = np.array([float(x) for x in scaled], dtype=np.float64).reshape(-1, 2)
+    return np.ascontiguousarray(ints), k
 
 
 def _as_vertex_array(vertices) -> np.ndarray:

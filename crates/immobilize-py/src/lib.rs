@@ -46,6 +46,35 @@ impl Polygon {
         EnginePolygon::new(v).map(|inner| Polygon { inner }).map_err(|e| part_error(py, &e))
     }
 
+    /// A part read from decimals: `scaled` (the decimals times `10^decimals`, exact
+    /// doubles) decides, `given` (the nearest doubles of the decimals) is reported.
+    #[staticmethod]
+    fn with_decimals(
+        py: Python<'_>,
+        scaled: PyReadonlyArray2<'_, f64>,
+        given: PyReadonlyArray2<'_, f64>,
+        decimals: u32,
+    ) -> PyResult<Self> {
+        let rows = |a: &PyReadonlyArray2<'_, f64>| -> PyResult<Vec<[f64; 2]>> {
+            let a = a.as_array();
+            if a.ncols() != 2 {
+                return Err(PyValueError::new_err(format!("vertices must have shape (n, 2), got (n, {})", a.ncols())));
+            }
+            Ok(a.rows().into_iter().map(|r| [r[0], r[1]]).collect())
+        };
+        let (s, g) = (rows(&scaled)?, rows(&given)?);
+        if s.len() != g.len() {
+            return Err(PyValueError::new_err("scaled and given vertices differ in number"));
+        }
+        EnginePolygon::with_decimals(s, g, decimals).map(|inner| Polygon { inner }).map_err(|e| part_error(py, &e))
+    }
+
+    /// The decimal exponent of the part's unit (0 unless read from decimals).
+    #[getter]
+    fn decimals(&self) -> u32 {
+        self.inner.decimals()
+    }
+
     #[getter]
     fn n(&self) -> usize {
         self.inner.len()
@@ -330,7 +359,7 @@ impl Polygon {
         immobilize::closure::validate_fingers(&self.inner, &fs).map_err(|e| grasp_error(py, &e, None))?;
         let ws = WrenchSet::new(&self.inner, &fs, mu.as_ref());
         let rows: Vec<Vec<String>> =
-            ws.exact_in_part_units(&self.inner).iter().map(|w| w.iter().map(|x| x.to_fraction_string()).collect()).collect();
+            ws.exact_fractions_in_part_units(&self.inner).iter().map(|w| w.to_vec()).collect();
         PyList::new(py, rows)
     }
 }

@@ -28,6 +28,7 @@ import importlib
 import math
 import numbers
 from dataclasses import dataclass
+from decimal import Decimal
 from typing import Iterator, Sequence
 
 import numpy as np
@@ -488,11 +489,14 @@ def make_polygon(name: str, points: Sequence[Point], units: str | None, where: s
     """Build the Polygon; the engine's validation message gets the file and the place.
 
     ``-0.0`` becomes ``0.0`` (a negated zero must not make two files of the same part
-    differ in their bits).
+    differ in their bits). Coordinates are taken as the shortest decimals of their
+    doubles (:func:`as_decimal`): the decimals the file wrote, whenever it wrote them
+    with at most 15 significant digits or as a double's shortest form.
     """
     from immobilize.parts import Polygon
 
-    vertices = [[float(x) + 0.0, float(y) + 0.0] for x, y in drop_closing_duplicates(points)]
+    vertices = [[as_decimal(float(x) + 0.0), as_decimal(float(y) + 0.0)]
+                for x, y in drop_closing_duplicates(points)]
     try:
         return Polygon(vertices, units=units)
     except InvalidPartError as exc:
@@ -507,6 +511,18 @@ def polygon_from_pieces(name: str, pieces: Sequence[Piece], units: str | None, *
         loops = chain_pieces(pieces, join_tolerance)
         loop = choose_outline(loops, contour)
     return make_polygon(name, loop.points, units, loop.where)
+
+
+def as_decimal(x: float):
+    """The decimal a reader's double stands for: its shortest repr (``0.1`` for the
+    double nearest 0.1), or the double itself when not finite (the engine names it).
+
+    Examples
+    --------
+    >>> as_decimal(35.1033)
+    Decimal('35.1033')
+    """
+    return Decimal(repr(x)) if math.isfinite(x) else x
 
 
 def polygon_from_rings(name: str, outlines: Sequence[tuple[Sequence[Point], int, str]],

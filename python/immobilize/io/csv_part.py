@@ -28,6 +28,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+from decimal import Decimal
 import re
 
 from immobilize.errors import InvalidPartError, PartFileError
@@ -116,7 +117,8 @@ def read_csv_part(path: str | os.PathLike, *, flatten: float | None = None,
             if not math.isfinite(x):
                 raise PartFileError(name, f"{axis} = {value} is beyond the range of doubles",
                                     number)
-            vertex.append(x)
+            # The decimal the file writes, exactly (docs/formats.md, Exactness).
+            vertex.append(Decimal(value.strip()))
         vertices.append(vertex)
         rows.append(number)
     if len(vertices) > 1 and vertices[-1] == vertices[0]:

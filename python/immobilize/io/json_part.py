@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from decimal import Decimal
 from numbers import Real
 from typing import Any
 
@@ -88,7 +89,8 @@ def read_json_part(path: str | os.PathLike):
     except UnicodeDecodeError as exc:
         raise PartFileError(name, f"not UTF-8 text (byte {exc.start})") from None
     try:
-        data = json.loads(text)
+        # Decimals stay the decimals the file writes (docs/formats.md, Exactness).
+        data = json.loads(text, parse_float=Decimal)
     except json.JSONDecodeError as exc:
         raise PartFileError(name, f"malformed JSON: {exc.msg}", exc.lineno, exc.colno) from None
     except RecursionError:
@@ -114,15 +116,17 @@ def vertices_from_json(data: Any) -> tuple[list[list[float]], str | None]:
 
     Returns
     -------
-    vertices : list of [float, float]
+    vertices : list of [x, y]
+        ``decimal.Decimal`` for the decimals and integers of the text (``json.loads``
+        with ``parse_float=Decimal``), floats for values beyond the doubles.
     units : str or None
 
     Examples
     --------
-    >>> vertices_from_json({"vertices": [[0, 0], [1, 0], [0, 1]], "units": "mm"})
-    ([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], 'mm')
-    >>> vertices_from_json([[[0, 0], [1, 0], [0, 1]]])[0][1]
-    [1.0, 0.0]
+    >>> vertices_from_json({"vertices": [[0, 0], [1, 0], [0, 1]], "units": "mm"})[0][1]
+    [Decimal('1'), Decimal('0')]
+    >>> vertices_from_json([[[0, 0], [1, 0], [0, 1]]])[0][2]
+    [Decimal('0'), Decimal('1')]
     """
     if isinstance(data, dict):
         kind = data.get("type", "polygon")
@@ -170,9 +174,14 @@ def _pairs(value: Any, what: str, place: str) -> list[list[float]]:
     return out
 
 
-def _coordinate(value: Any, where: str, axis: str) -> float:
+def _coordinate(value: Any, where: str, axis: str) -> float | Decimal:
+    if isinstance(value, Decimal):
+        # Beyond the doubles (1e400): infinity, which the engine reports by vertex.
+        return value if abs(value) < _HUGE else (math.inf if value > 0 else -math.inf)
     if isinstance(value, bool) or not isinstance(value, Real):
         raise _Structure(f"{where}: {axis} = {_show(value)} is not a number")
+    if isinstance(value, int) and abs(value) < 2**53:
+        return Decimal(value)  # exact, and a decimal beside the others
     try:
         return float(value)
     except OverflowError:
@@ -181,6 +190,17 @@ def _coordinate(value: Any, where: str, axis: str) -> float:
         return math.inf if value > 0 else -math.inf
 
 
+#: Decimals at least this large are beyond the doubles.
+_HUGE = Decimal("1.8e308")
+
+
+def _plain(value: Any) -> Any:
+    """JSON text for what ``parse_float=Decimal`` made (error messages echo values)."""
+    if isinstance(value, Decimal):
+        return float(value)
+    raise TypeError(type(value).__name__)
+
+
 def _show(value: Any, limit: int = 40) -> str:
-    text = json.dumps(value, allow_nan=True)
+    text = json.dumps(value, allow_nan=True, default=_plain)
     return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -79,7 +79,7 @@ pub fn check_valid_grasp(
     let cert = |sep: &Separator, ws: &WrenchSet| {
         if opts.certificates {
             let [x, y, z] = sep.vector(ws);
-            Some(primitive_direction(&[x, y, z.mul_pow2(-i64::from(part.scale()))]))
+            Some(primitive_direction(&[x, y, part.torque_component_in_part_units(&z)]))
         } else {
             None
         }

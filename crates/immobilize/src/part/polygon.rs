@@ -84,6 +84,11 @@ pub struct Polygon {
     /// The area centroid and the torque length of the quality
     /// (`closure::quality`), in the working frame.
     frame: ([f64; 2], f64),
+    /// The part's unit is `10^-decimals` of the unit the vertices are in: a part read
+    /// from decimals with at most `decimals` digits after the point is given as those
+    /// decimals times `10^decimals` (integers, exact as doubles), and reported in the
+    /// file's unit ([`Polygon::with_decimals`]). 0 for parts given as doubles.
+    decimals: u32,
 }
 
 impl Polygon {
@@ -125,21 +130,69 @@ impl Polygon {
         let working = if scale == 0 { vertices.clone() } else { vertices.iter().map(|v| [ldexp(v[0], -i64::from(scale)), ldexp(v[1], -i64::from(scale))]).collect() };
         let working_box = bounding_box(&working);
         let frame = torque_frame(&working);
-        Ok(Polygon { vertices: working, given: vertices, scale, orientation, concave, straight, working_box, frame })
+        Ok(Polygon { vertices: working, given: vertices, scale, orientation, concave, straight, working_box, frame, decimals: 0 })
+    }
+
+    /// A part read from decimals: `scaled` are its vertices times `10^decimals` (exact
+    /// doubles, integers say), `given` the file's decimals as the nearest doubles (what
+    /// [`Polygon::vertices`] reports). Every decision is that of `scaled`, which is the
+    /// decimal part exactly, up to the scale; lengths come out in the file's unit
+    /// ([`Polygon::to_part_length`], rounded once). `given` must have `scaled`'s length.
+    pub fn with_decimals(scaled: Vec<[f64; 2]>, given: Vec<[f64; 2]>, decimals: u32) -> Result<Polygon, PolygonError> {
+        assert_eq!(scaled.len(), given.len(), "one given vertex per scaled vertex");
+        let mut p = Polygon::new(scaled)?;
+        if given.iter().any(|v| !v[0].is_finite() || !v[1].is_finite()) {
+            let i = given.iter().position(|v| !v[0].is_finite() || !v[1].is_finite()).unwrap_or(0);
+            return Err(PolygonError::NonFinite { vertex: i });
+        }
+        p.given = given;
+        p.decimals = decimals;
+        Ok(p)
+    }
+
+    /// The decimal exponent of the part's unit ([`Polygon::with_decimals`]; 0 for parts
+    /// given as doubles).
+    pub fn decimals(&self) -> u32 {
+        self.decimals
+    }
+
+    /// The torque component of a working-frame wrench direction (a certificate `c` with
+    /// `c . w >= 0`) in the part's unit: times `2^-scale`, and `10^decimals` for a part
+    /// read from decimals, exactly (forces scale by `lambda = 10^decimals 2^-scale`,
+    /// torques by `lambda^2`).
+    pub fn torque_component_in_part_units(&self, z: &crate::kernel::Dyadic) -> crate::kernel::Dyadic {
+        let z = z.mul_pow2(-i64::from(self.scale));
+        if self.decimals == 0 {
+            z
+        } else {
+            z.mul(&crate::kernel::Dyadic::from_bigint(num_bigint::BigInt::from(10u32).pow(self.decimals)))
+        }
     }
 
     /// The exponent of the working frame: routines read the part times `2^-scale`.
     pub fn scale(&self) -> i32 {
         self.scale
     }
-    /// A length of the working frame in the part's unit (`x * 2^scale`, exact unless it
-    /// overflows).
+    /// A length (or a coordinate) of the working frame in the part's unit (`x * 2^scale`,
+    /// exact unless it overflows; for a part read from decimals then divided by
+    /// `10^decimals`, rounded once).
     pub fn to_part_length(&self, x: f64) -> f64 {
-        ldexp(x, i64::from(self.scale))
+        let y = ldexp(x, i64::from(self.scale));
+        if self.decimals == 0 {
+            y
+        } else {
+            div_pow10(y, self.decimals)
+        }
     }
-    /// A length in the part's unit in the working frame (`x * 2^-scale`).
+    /// A length in the part's unit in the working frame (`x * 2^-scale`, times
+    /// `10^decimals` for a part read from decimals).
     pub fn to_working_length(&self, x: f64) -> f64 {
-        ldexp(x, -i64::from(self.scale))
+        let y = ldexp(x, -i64::from(self.scale));
+        if self.decimals == 0 {
+            y
+        } else {
+            mul_pow10(y, self.decimals)
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -247,6 +300,41 @@ fn torque_frame(vertices: &[[f64; 2]]) -> ([f64; 2], f64) {
     let c = if a2 != 0.0 && a2.is_finite() { [o[0] + cx / (3.0 * a2), o[1] + cy / (3.0 * a2)] } else { o };
     let rho = vertices.iter().map(|v| (v[0] - c[0]).hypot(v[1] - c[1])).fold(0.0, f64::max);
     (c, if rho > 0.0 && rho.is_finite() { rho } else { 1.0 })
+}
+
+/// The powers of ten that are doubles exactly.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
+    1e21, 1e22,
+];
+
+/// `x / 10^k`: one correctly rounded division while `10^k` is a double (k <= 22).
+fn div_pow10(x: f64, k: u32) -> f64 {
+    if k <= 22 {
+        x / POW10[k as usize]
+    } else {
+        // Steps of exact powers of ten: a few roundings (a construction).
+        let mut y = x;
+        let mut k = k;
+        while k > 0 {
+            let s = k.min(22);
+            y /= POW10[s as usize];
+            k -= s;
+        }
+        y
+    }
+}
+
+/// `x * 10^k` (correctly rounded while `10^k` is a double).
+fn mul_pow10(x: f64, k: u32) -> f64 {
+    let mut y = x;
+    let mut k = k;
+    while k > 0 {
+        let s = k.min(22);
+        y *= POW10[s as usize];
+        k -= s;
+    }
+    y
 }
 
 fn bounding_box(vertices: &[[f64; 2]]) -> [f64; 4] {

@@ -176,6 +176,33 @@ impl WrenchSet {
         self.exact().iter().map(|[x, y, z]| [x.mul_pow2(s), y.mul_pow2(s), z.mul_pow2(2 * s)]).collect()
     }
 
+    /// [`WrenchSet::exact_in_part_units`] as exact fractions `"p/q"` (or `"p"`), also for
+    /// parts read from decimals ([`Polygon::with_decimals`]: forces then divided by
+    /// `10^decimals`, torques by `100^decimals`, which doubles cannot hold exactly).
+    pub fn exact_fractions_in_part_units(&self, part: &Polygon) -> Vec<[String; 3]> {
+        let k = part.decimals();
+        let text = |d: &Dyadic, power: u32| -> String {
+            if k == 0 {
+                return d.to_fraction_string();
+            }
+            let (m, e) = d.parts();
+            let mut num = m.clone();
+            let mut den = num_bigint::BigInt::from(10u32).pow(k * power);
+            if e >= 0 {
+                num <<= e as usize;
+            } else {
+                den <<= (-e) as usize;
+            }
+            let r = num_rational::BigRational::new(num, den);
+            if r.denom() == &num_bigint::BigInt::from(1) {
+                format!("{}", r.numer())
+            } else {
+                format!("{}/{}", r.numer(), r.denom())
+            }
+        };
+        self.exact_in_part_units(part).iter().map(|[x, y, z]| [text(x, 1), text(y, 1), text(z, 2)]).collect()
+    }
+
     /// Exact sign of `det(w_i, w_j, w_k)`: a static error bound first, then the
     /// operation-by-operation filter (which also decides exact zeros of exactly
     /// computable data), then the exact kernel.
