@@ -20,6 +20,7 @@ import random
 from decimal import Decimal, getcontext
 from fractions import Fraction
 
+import numpy as np
 import pytest
 
 from immobilize import Polygon
@@ -121,16 +122,29 @@ def _spread(rows, k: int):
     return [rows[int(i * step)] for i in range(k)]
 
 
+#: The near-symmetric parts and (beside the clone) a few archive parts.
+ALL_PARTS = {**NEAR_SYMMETRIC, **archive_parts()}
+
+
 # ----------------------------------------------------------------------------- witnesses
 
-@pytest.mark.parametrize("name", list(NEAR_SYMMETRIC))
+def test_archive_parts_are_among_the_parts():
+    if not ref_polygons.ARCHIVE_PRESENT:
+        pytest.skip(ref_polygons.ARCHIVE_MISSING)
+    assert any(name.startswith("archive:") for name in ALL_PARTS)
+
+
+@pytest.mark.parametrize("name", list(ALL_PARTS))
 def test_form_witnesses_keep_three_quarters_of_the_region_margin(name):
-    V = NEAR_SYMMETRIC[name]
+    V = ALL_PARTS[name]
     part = Polygon(V)
     rows = part.enumerate("form")
+    if len(rows) > 400:
+        rows = rows[np.linspace(0, len(rows) - 1, 400).astype(int)]
     assert len(rows)
     boxes = 0
-    for row in _spread(rows, 40):
+    by_reference = set(_spread(list(range(len(rows))), 40))
+    for i, row in enumerate(rows):
         names = Polygon.feature_names(row)
         region = part.region(names)
         assert region is not None
@@ -142,6 +156,8 @@ def test_form_witnesses_keep_three_quarters_of_the_region_margin(name):
         assert got.form_closure
         want = 0.75 * region["margin"]
         assert got.margin >= want * (1 - 1e-9), (name, names, got.margin, region["margin"])
+        if i not in by_reference:
+            continue
         # Independently: the box of half-width 3/4 of the region's margin about the
         # witness holds (exact LPs at its corners).
         placed = [(f, None) if f.startswith("v") else (f.split(":")[0], float(f.split(":")[1]))
@@ -188,9 +204,6 @@ def _printed(rec, exact: bool = False) -> list[str]:
         else:
             out.append(f"{w['feature']}:{w['t_exact'] if exact and 't_exact' in w else w['t']}")
     return out
-
-
-ALL_PARTS = {**NEAR_SYMMETRIC, **archive_parts()}
 
 
 @pytest.mark.parametrize("name", list(ALL_PARTS))

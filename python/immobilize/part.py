@@ -434,9 +434,11 @@ class Part(abc.ABC):
 
 
     def witness(self, features, mu=None, kind: str | None = None) -> list[Finger] | None:
-        """An exact form-closure placement for a combination (force closure with
-        friction ``mu``; second-order immobility with ``kind="second-order"``), or None if
-        it has none.
+        """A form-closure placement for a combination (force closure with friction
+        ``mu``; second-order immobility with ``kind="second-order"``), or None if it has
+        none. The form-closure placement is the one the records give: near the centre of
+        the combination's most robust region, at short decimals (exact Fractions only
+        where no placement of doubles holds).
 
         Parameters
         ----------
@@ -455,8 +457,8 @@ class Part(abc.ABC):
         --------
         >>> from immobilize import Polygon
         >>> part = Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]])
-        >>> [str(f) for f in part.witness(["e0", "e5", "v3"])]  # doctest: +SKIP
-        ['e0:5/8', 'e5:5/8', 'v3']
+        >>> [str(f) for f in part.witness(["e0", "e5", "v3"])]
+        ['e0:0.7', 'e5:0.3', 'v3']
         >>> part.witness(["e0", "e1"]) is None
         True
         """

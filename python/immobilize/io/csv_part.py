@@ -28,7 +28,7 @@ from __future__ import annotations
 import csv
 import math
 import os
-from decimal import Decimal
+from decimal import Decimal, InvalidOperation
 import re
 
 from immobilize.errors import InvalidPartError, PartFileError
@@ -117,8 +117,12 @@ def read_csv_part(path: str | os.PathLike, *, flatten: float | None = None,
             if not math.isfinite(x):
                 raise PartFileError(name, f"{axis} = {value} is beyond the range of doubles",
                                     number)
-            # The decimal the file writes, exactly (docs/formats.md, Exactness).
-            vertex.append(Decimal(value.strip()))
+            # The decimal the file writes, exactly (docs/formats.md, Exactness); the
+            # double where decimal's exponent range ends (1e-99999999999999999999).
+            try:
+                vertex.append(Decimal(value.strip()))
+            except InvalidOperation:
+                vertex.append(x)
         vertices.append(vertex)
         rows.append(number)
     if len(vertices) > 1 and vertices[-1] == vertices[0]:

@@ -18,6 +18,7 @@ infinity; those reach the engine, which reports the vertex.
 
 from __future__ import annotations
 
+import decimal
 import json
 import math
 import os
@@ -90,7 +91,7 @@ def read_json_part(path: str | os.PathLike):
         raise PartFileError(name, f"not UTF-8 text (byte {exc.start})") from None
     try:
         # Decimals stay the decimals the file writes (docs/formats.md, Exactness).
-        data = json.loads(text, parse_float=Decimal)
+        data = json.loads(text, parse_float=_decimal)
     except json.JSONDecodeError as exc:
         raise PartFileError(name, f"malformed JSON: {exc.msg}", exc.lineno, exc.colno) from None
     except RecursionError:
@@ -188,6 +189,15 @@ def _coordinate(value: Any, where: str, axis: str) -> float | Decimal:
         # An integer beyond the double range: the engine reports it as non-finite,
         # exactly as it does for 1e400, which json already turned into infinity.
         return math.inf if value > 0 else -math.inf
+
+
+def _decimal(text: str) -> Decimal | float:
+    """A JSON number with a fraction or an exponent: its decimal, or the nearest double
+    when the exponent is beyond what ``decimal`` holds (``1e999999999999999999``)."""
+    try:
+        return Decimal(text)
+    except decimal.InvalidOperation:
+        return float(text)
 
 
 #: Decimals at least this large are beyond the doubles.

@@ -283,7 +283,8 @@ impl Enumerate for Polygon {
                 if !combination::admits_form_closure(self, features) {
                     return Ok(None);
                 }
-                combination::witness::form_closure_witness(self, features).map(Some).ok_or_else(missing)
+                // The records' witness: near the centre of the most robust region.
+                Ok(Some(combination::NormalTable::new(self).witness(features)))
             }
             Kind::Force(mu) => {
                 validate_mu(mu).map_err(QueryError::Finger)?;
