@@ -8,7 +8,7 @@
 use crate::part::{Feature, Finger};
 
 /// One reported combination.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Grasp {
     /// Sorted multiset of features, one finger each.
     pub features: Vec<Feature>,
@@ -25,6 +25,18 @@ pub struct Grasp {
     /// The wrench-space quality of the witness ([`crate::closure::quality`]); NaN when
     /// not computed (no witness).
     pub quality: f64,
+}
+
+/// Equal when every field is; two qualities not computed (NaN) are equal.
+impl PartialEq for Grasp {
+    fn eq(&self, o: &Grasp) -> bool {
+        self.features == o.features
+            && self.redundant == o.redundant
+            && self.witness == o.witness
+            && self.meet == o.meet
+            && self.region == o.region
+            && (self.quality == o.quality || (self.quality.is_nan() && o.quality.is_nan()))
+    }
 }
 
 impl Grasp {

@@ -659,8 +659,15 @@ mod tests {
         super::RecordFormat::Csv.render(&g, &mut csv);
         assert_eq!(
             String::from_utf8(csv).unwrap(),
-            "form,e0 e2 e5 e7,4,false,e0:0.25 e2:0.25 e5:0.3333333333333333 e7:0.25\n"
+            "form,e0 e2 e5 e7,4,false,e0:0.25 e2:0.25 e5:0.3333333333333333 e7:0.25,\n"
         );
+        // A computed quality closes the record.
+        let q = Grasp { quality: 0.125, ..g.clone() };
+        let (mut jsonl, mut csv) = (Vec::new(), Vec::new());
+        super::RecordFormat::Jsonl.render(&q, &mut jsonl);
+        super::RecordFormat::Csv.render(&q, &mut csv);
+        assert!(String::from_utf8(jsonl).unwrap().ends_with("\"t\": 0.25}], \"quality\": 0.125}\n"));
+        assert!(String::from_utf8(csv).unwrap().ends_with("e7:0.25,0.125\n"));
     }
 
     /// Rust's `{}` for f64, with `.0` appended where it reads as an integer.
