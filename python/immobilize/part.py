@@ -468,8 +468,14 @@ class Part(abc.ABC):
                                     kind="bad-kind")
         m = as_mu(mu)
         core_kind = "second-order" if kind == "second-order" else "form" if m is None else "force"
-        with core_errors():
-            admits, fingers = self._core.witness(items, core_kind, mu_to_core(m))
+        try:
+            with core_errors():
+                admits, fingers = self._core.witness(items, core_kind, mu_to_core(m))
+        except ValueError as exc:
+            # A combination the question is not built for (second order: at most three
+            # fingers of the shapes of docs/formats.md), said in one line.
+            raise InvalidGraspError(f"features {list(features)!r}: {exc}"[:300],
+                                    kind="unsupported-combination") from None
         if not admits:
             return None
         return _fingers_from_core(fingers)

@@ -562,10 +562,15 @@ def _decimal_vertices(vertices) -> tuple[np.ndarray, int] | None:
     parts = []
     for d in decs:
         sign, digits, exponent = d.as_tuple()
-        n = int("".join(map(str, digits)) or "0")
-        while exponent < 0 and n and n % 10 == 0:
-            n //= 10
+        digits = list(digits)
+        while exponent < 0 and len(digits) > 1 and digits[-1] == 0:
+            digits.pop()
             exponent += 1
+        while digits and digits[0] == 0 and len(digits) > 1:
+            digits.pop(0)
+        if len(digits) > 16:
+            return None  # 17 significant digits or more: no integer below 2^53
+        n = int("".join(map(str, digits)) or "0")
         parts.append((-n if sign else n, exponent if n else 0))
     k = max(0, max(-e for _, e in parts))
     if k > 400 or max(e for _, e in parts) > 400:

@@ -123,3 +123,31 @@ def test_wkt_number_beyond_the_doubles_is_one_line(tmp_path):
         with pytest.raises(PartFileError, match="vertex v1 has a non-finite coordinate"):
             read_part(path)
     assert_one_line_error(run_cli("info", str(path)), "non-finite")
+
+
+# -- decimal input (issue 20): numbers that decimal cannot scale ---------------------
+
+@pytest.mark.parametrize("suffix, text", [
+    (".json", '{"vertices": [[0, 0], [1e999999999999999999999999999999, 0], [0, 1]]}'),
+    (".json", '{"vertices": [[0, 0], [0.' + "1" * 5000 + ', 0], [0, 1]]}'),
+    (".csv", "x,y\n0,0\n0." + "1" * 5000 + ",0\n0,1\n"),
+    (".csv", "x,y\n0,0\n1e-99999999999999999999999,1\n0,1\n"),
+])
+def test_numbers_beyond_what_decimal_scales_are_read_or_refused(tmp_path, suffix, text):
+    # Found by the fuzz suite: decimal's exponent range, and int() of 5,000 digits, raised
+    # inside the reader; such numbers are read as their nearest doubles.
+    path = tmp_path / f"part{suffix}"
+    path.write_text(text)
+    try:
+        part = read_part(path)
+    except PartFileError as exc:
+        assert "\n" not in str(exc)
+    else:
+        assert part.decimals == 0
+
+
+def test_a_second_order_witness_of_four_fingers_is_an_error_of_the_contract():
+    # Found by the fuzz suite: a plain ValueError from the core.
+    part = Polygon([[0, 0], [3, 0], [3, 1], [1, 1], [1, 3], [0, 3]])
+    with pytest.raises(InvalidGraspError, match="second-order witnesses are built for"):
+        part.witness(["e0", "e1", "e2", "e3"], kind="second-order")
