@@ -19,7 +19,7 @@ import pytest
 
 from immobilize import Polygon
 from immobilize.io import read_part
-from test_trust import parallelogram, scaled_integers, symmetric_polygon
+from test_trust import _fingers, parallelogram, scaled_integers, symmetric_polygon
 
 RECT = parallelogram(0.5, 40, 20, 4)  # the example, as decimals
 
@@ -96,8 +96,7 @@ def test_every_reader_decides_the_decimal_part(tmp_path, name, fmt):
     assert part.count("second-order") == scaled.count("second-order")
     # Lengths in the file's unit: the integer part's, divided by 10^k once.
     for row in a[:10]:
-        fingers = [f"v{int(row['features'][j])}" if row["is_vertex"][j] else
-                   f"e{int(row['features'][j])}:{float(row['t'][j])!r}" for j in range(int(row["fingers"]))]
+        fingers = _fingers(row)
         m, n = part.check(fingers), scaled.check(fingers)
         assert m.form_closure == n.form_closure
         assert m.margin == n.margin / k

@@ -64,8 +64,7 @@ def query(kind: str = "form", *, mu=None, include_redundant: bool = False,
         if min_margin is not None:
             raise InvalidGraspError("min_margin goes with rank='margin', not rank='quality'",
                                     kind="bad-rank")
-        _, top, _ = _rank("form", "margin", top, None, False)
-        ranked = False
+        top, ranked = _top(top), False
     else:
         ranked, top, min_margin = _rank(kind, rank, top, min_margin, include_redundant)
     sample, seed = _sample(kind, sample, seed, ranked or by_quality)
@@ -557,8 +556,7 @@ def _rank(kind: str, rank, top, min_margin, include_redundant: bool) -> tuple[bo
     if include_redundant:
         raise InvalidGraspError("ranking by margin reports minimal combinations only "
                                 "(no include_redundant)", kind="bad-option")
-    if top is not None and (isinstance(top, bool) or not isinstance(top, (int, np.integer)) or top < 0):
-        raise InvalidGraspError(f"top = {top!r}: expected an integer >= 0", kind="bad-top")
+    top = _top(top)
     if min_margin is not None:
         try:
             m = float(min_margin)
@@ -568,8 +566,17 @@ def _rank(kind: str, rank, top, min_margin, include_redundant: bool) -> tuple[bo
             raise InvalidGraspError(f"min_margin = {min_margin!r}: expected a finite number >= 0",
                                     kind="bad-min-margin")
         min_margin = m
+    return True, top, min_margin
+
+
+def _top(top) -> int | None:
+    """A validated ``top`` of a ranking (by margin or by quality)."""
+    if top is None:
+        return None
+    if isinstance(top, bool) or not isinstance(top, (int, np.integer)) or top < 0:
+        raise InvalidGraspError(f"top = {top!r}: expected an integer >= 0", kind="bad-top")
     # More than any part has combinations keeps them all: the core counts in 64 bits.
-    return True, None if top is None else min(int(top), 2**63 - 1), min_margin
+    return min(int(top), 2**63 - 1)
 
 
 def _sample(kind: str, sample, seed, ranked: bool) -> tuple[int | None, int]:

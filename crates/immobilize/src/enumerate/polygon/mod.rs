@@ -167,14 +167,15 @@ impl Enumerate for Polygon {
     type Grasp = Grasp;
 
     fn count(&self, q: &Query, progress: Progress<'_>) -> io::Result<Counts> {
-        if let Some(top) = q.by_quality {
-            return Ok(by_type(&self.by_quality(q, top, progress)?));
+        if let Some(Some(top)) = q.by_quality {
+            return Ok(by_type(&self.by_quality(q, Some(top), progress)?));
         }
-        if q.min_quality.is_some() {
-            // Counted from the listed grasps: the quality is of their witnesses.
+        if q.reads_quality() {
+            // Counted from the listed grasps (the quality is of their witnesses); a
+            // ranking without `top` keeps them all, in another order: no ranking needed.
             let mut counts = Counts::new();
             self.grasps(
-                q,
+                &Query { by_quality: None, ..q.clone() },
                 &mut |gs| {
                     gs.iter().for_each(|g| *counts.entry(combination_type(&g.features)).or_default() += 1);
                     Ok(())

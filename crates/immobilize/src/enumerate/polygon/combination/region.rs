@@ -395,4 +395,3 @@ pub(crate) fn best_region_of(flags: Flags<'_>, part: &Polygon, features: &[Featu
     }
     Some(Region { intervals: vec![None; features.len()], margin: 0.0, exact: Some(w) })
 }
-

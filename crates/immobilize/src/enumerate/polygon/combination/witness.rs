@@ -1,11 +1,14 @@
 //! Witness placements of admitted form-closure combinations.
 //!
-//! [`NormalTable::witness`] gives a placement whose every `t` is a double whenever one can
-//! be found: rectilinear parts from coordinates ([`super::rectilinear::RectModel`]),
-//! four generators in closed form, the lemma's construction in doubles steered to the
-//! middle of the torque intervals, each confirmed by the exact test; else the exact
-//! rational construction of [`form_closure_witness`] (the lemma of the module
-//! [`super`]), rounded and nudged to doubles; else that exact placement itself.
+//! [`NormalTable::witness`] gives the recommended placement of the combination's most
+//! robust region ([`super::region`], [`crate::grasp::Region::centre`]). Where no box of
+//! doubles holds, [`NormalTable::constructed_witness`] gives a placement whose every `t`
+//! is a double whenever one can be found: rectilinear parts from coordinates
+//! ([`super::rectilinear::RectModel`]), four generators in closed form, the lemma's
+//! construction in doubles steered to the middle of the torque intervals, each confirmed
+//! by the exact test; else the exact rational construction of [`form_closure_witness`]
+//! (the lemma of the module [`super`]), rounded and nudged to doubles; else that exact
+//! placement itself.
 
 use num_bigint::BigInt;
 use num_rational::BigRational;
@@ -21,11 +24,9 @@ use crate::closure::region::Flags;
 use super::{admits_form_closure, NormalTable};
 
 impl NormalTable<'_> {
-    /// A witness placement for an admitted combination, with every `t` a double (so the
-    /// record reads back exactly) whenever one can be found: the construction of
-    /// [`form_closure_witness`] run in doubles and steered to the middle of the torque
-    /// intervals, confirmed by the exact test; else the exact rational construction,
-    /// rounded and nudged to doubles; else the exact rational placement itself.
+    /// A witness placement for an admitted combination: near the centre of its most
+    /// robust region, at short decimals (at least 3/4 of the region's margin about it);
+    /// the constructed placement where no box of doubles with a positive margin holds.
     pub fn witness(&self, features: &[Feature]) -> Vec<Finger> {
         let flags = Flags::with_normals(self.part, features, self.normals_of(features));
         match super::region::best_region_of(flags, self.part, features, 0.0) {
