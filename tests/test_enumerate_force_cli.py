@@ -104,8 +104,10 @@ def test_count_equals_records(mu):
 
 def test_exact_witness_of_every_rounded_row():
     """Rows whose placement doubles cannot express (t_rounded) get it exactly from
-    Polygon.witness(features, mu=...); every witness it gives is in force closure."""
-    slit = [(0.0, 2.0), (1.2, 2.0), (1.2, 0.125), (1.2000001, 0.125), (1.2000001, 2.0),
+    Polygon.witness(features, mu=...); every witness it gives is in force closure. A slit
+    1e-14 wide: its force regions are below the doubles' resolution (a slit 1e-7 wide
+    gets boxes of doubles, and witnesses of doubles, for every row)."""
+    slit = [(0.0, 2.0), (1.2, 2.0), (1.2, 0.125), (1.20000000000001, 0.125), (1.20000000000001, 2.0),
             (4.0, 2.0), (4.0, 0.0), (0.0, 0.0)]
     part = Polygon(slit)
     rows = part.enumerate("force", mu=0.1)

@@ -162,8 +162,13 @@ def test_every_witness_in_the_records_is_exact(mu, tmp_path):
     records (``t_exact``): every record of every part, rounded or not, passes the exact
     check as written."""
     checked = rounded = 0
-    for name in NAMES:
-        part = Polygon(PARTS[name])
+    # The population's records all get witnesses of doubles (the centres of boxes of
+    # doubles); a slit one ulp wide has force regions below the doubles' resolution,
+    # whose witnesses need exact fractions.
+    slit = [(0.0, 2.0), (1.2, 2.0), (1.2, 0.125), (1.2000000000000002, 0.125),
+            (1.2000000000000002, 2.0), (4.0, 2.0), (4.0, 0.0), (0.0, 0.0)]
+    for name, vertices in [*((n, PARTS[n]) for n in NAMES), ("slit-one-ulp", slit)]:
+        part = Polygon(vertices)
         out = tmp_path / f"{name}.jsonl"
         part.write_grasps(out, kind="force", mu=mu, include_redundant=name in REDUNDANT_NAMES)
         for line in out.read_text().splitlines():

@@ -167,6 +167,105 @@ def test_form_witnesses_keep_three_quarters_of_the_region_margin(name):
     assert boxes >= 1
 
 
+def _placed(fingers: list[str]):
+    """``"e3:0.25"`` / ``"v2"`` as ``(name, Fraction t | None)`` for the references."""
+    out = []
+    for f in fingers:
+        name, _, t = f.partition(":")
+        out.append((name, Fraction(t) if t else None))
+    return out
+
+
+FORCE_MUS = (Fraction(1, 4), Fraction(3, 5))
+FORCE_PARTS = {k: ALL_PARTS[k] for k in ("rect-0.5", "hexagon-12", "octagon-6", "comb-5")}
+FORCE_PARTS.update({k: v for k, v in ALL_PARTS.items() if k.startswith("archive:")})
+
+
+@pytest.mark.parametrize("mu", FORCE_MUS, ids=str)
+@pytest.mark.parametrize("name", list(FORCE_PARTS))
+def test_force_witnesses_keep_three_quarters_of_the_force_region_margin(name, mu):
+    """Force-closure witnesses are the centres of their combination's most robust
+    force-closure box (docs/theory.md, "Witnesses"): the engine's force margin of the
+    witness is at least 3/4 of the region's, and, independently, the box of that
+    half-width about the witness holds at its two extreme corners and at random
+    placements inside (one exact LP of ``reference.enumerate_force`` each)."""
+    from reference.enumerate_force import verify_witness
+    V = FORCE_PARTS[name]
+    part = Polygon(V)
+    rows = part.enumerate("force", mu=mu)
+    assert len(rows)
+    rows = _spread(list(rows), 60)
+    lengths = part.edge_lengths
+    rng = random.Random(hash((name, mu)) & 0xFFFF)
+    boxes = 0
+    for i, row in enumerate(rows):
+        names = Polygon.feature_names(row)
+        region = part.region(names, mu=mu)
+        assert region is not None, (name, names)
+        if region["region"] is None or region["margin"] == 0 or math.isinf(region["margin"]):
+            continue
+        boxes += 1
+        fingers = _fingers(row)
+        got = part.check(fingers, mu=mu)
+        assert got.force_closure
+        want = 0.75 * region["margin"]
+        assert got.force_margin >= want * (1 - 1e-9), (name, names, got.force_margin, region["margin"])
+        if i % 4:
+            continue
+        # The box of half-width `want` about the witness, in t per edge (shrunk by a
+        # relative 1e-6 for the rounding of the lengths).
+        placed = _placed(fingers)
+        half = {}
+        for nm, t in placed:
+            if t is not None:
+                half[nm] = Fraction(want * (1 - 1e-6) / float(lengths[int(nm[1:])]))
+        def at(pick):
+            return [(nm, t if t is None else t + pick(half[nm])) for nm, t in placed]
+        corners = [at(lambda h: -h), at(lambda h: h)]
+        inside = [at(lambda h: h * Fraction(rng.randint(-1000, 1000), 1000)) for _ in range(2)]
+        for placement in corners + inside:
+            assert verify_witness(V, placement, mu), (name, names, placement)
+    assert boxes >= 1, name
+
+
+@pytest.mark.parametrize("name", ["rect-0.5", "octagon-6", "comb-5"])
+def test_force_region_holds_iff_its_two_extreme_corners_hold(name):
+    """The box test under friction against the reference LP at the corners: for random
+    boxes of the part's force-closure combinations, ``region_holds(..., mu=)`` says yes
+    exactly when both extreme corners (every finger at its interval's low end, every
+    finger at its high end) are in force closure, and a box that holds holds at random
+    placements inside."""
+    from reference.enumerate_force import verify_witness
+    mu = Fraction(1, 3)
+    V = ALL_PARTS[name]
+    part = Polygon(V)
+    rows = _spread(list(part.enumerate("force", mu=mu)), 25)
+    rng = random.Random(7)
+    seen = {True: 0, False: 0}
+    for row in rows:
+        names = Polygon.feature_names(row)
+        for _ in range(4):
+            ivs, lo, hi = [], [], []
+            for nm in names:
+                if nm.startswith("v"):
+                    ivs.append(None)
+                    lo.append((nm, None))
+                    hi.append((nm, None))
+                    continue
+                # Exact doubles, so the engine and the reference see the same box.
+                a, b = sorted(Fraction(rng.randint(1, 999) / 1000) for _ in range(2))
+                ivs.append((float(a), float(b)))
+                lo.append((nm, a))
+                hi.append((nm, b))
+            holds = part.region_holds(names, ivs, mu=mu)
+            assert holds == (verify_witness(V, lo, mu) and verify_witness(V, hi, mu)), (name, names, ivs)
+            seen[holds] += 1
+            if holds:
+                mid = [(nm, t if t is None else (t + u) / 2) for (nm, t), (_, u) in zip(lo, hi)]
+                assert verify_witness(V, mid, mu)
+    assert seen[True] and seen[False], seen
+
+
 def test_the_issues_rectangle_gets_usable_witnesses():
     """The issue's report: e0 e1 e2 e3 had every finger at t = 0.5 (margin 1.2e-5)."""
     part = Polygon(NEAR_SYMMETRIC["rect-0.5"])
@@ -323,3 +422,24 @@ def test_the_issues_parallelogram_has_grasps_only_through_rounding():
     as_doubles = _combinations(Polygon(floats(dec)))
     exact = set(_combinations(Polygon(scaled_integers(dec, digits))))
     assert {("e0", "e0", "e1", "e2"), ("e1", "e1", "e2", "e3")} <= set(as_doubles) - exact
+
+
+def test_check_reports_the_force_margin_of_the_records_witness(tmp_path):
+    """``check --mu M --json`` gives ``force_margin`` (null unless in force closure): for
+    the bracket's force-closure records it is at least 3/4 of the combination's force
+    region, in the file's unit; the text output shows it on the force-closure line."""
+    from pathlib import Path
+    from test_cli import finger_args, run_cli
+    bracket = Path(__file__).resolve().parents[1] / "examples" / "bracket.json"
+    part = Polygon.from_file(bracket)
+    recs = _spread(_records(part, tmp_path, kind="force", mu="0.3"), 5)
+    assert recs
+    for rec in recs:
+        got = json.loads(run_cli("check", str(bracket), *finger_args(_printed(rec)), "--mu", "0.3", "--json").stdout)
+        assert got["force_closure"] is True
+        region = part.region(rec["features"], mu="0.3")
+        assert got["force_margin"] >= 0.75 * region["margin"] * (1 - 1e-9) > 0
+    text = run_cli("check", str(bracket), "--finger", "e5:0.5", "--finger", "e8:0.5", "--mu", "0.3").stdout
+    assert "force closure: no  (mu = 0.3)" in text
+    held = run_cli("check", str(bracket), *finger_args(_printed(recs[0])), "--mu", "0.3").stdout
+    assert "force closure: yes  (mu = 0.3, margin " in held

@@ -150,7 +150,9 @@ def check(part: str, fingers: tuple[str, ...], mu: str | None, as_json: bool) ->
     margin = f"  (margin {result.margin:.6g}{units})" if result.form_closure else ""
     click.echo(f"form closure:  {_yes(result.form_closure)}{margin}")
     if result.force_closure is not None:
-        click.echo(f"force closure: {_yes(result.force_closure)}  (mu = {mu.strip()})")
+        fmargin = (f", margin {result.force_margin:.6g}{units}"
+                   if result.force_closure and result.force_margin is not None else "")
+        click.echo(f"force closure: {_yes(result.force_closure)}  (mu = {mu.strip()}{fmargin})")
     click.echo(f"second order:  {_yes(result.second_order)}  "
                f"({result.second_order_method})")
     friction = (f"  (with friction: {result.force_quality:.6g})"

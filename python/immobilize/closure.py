@@ -438,6 +438,10 @@ class CheckResult:
     force_quality : float or None
         The same with the friction cones of ``mu`` (0 unless ``force_closure``); None
         when no ``mu`` was given.
+    force_margin : float or None
+        How far every edge finger may slide along its edge and keep force closure
+        under ``mu``, in the part's length unit; None unless ``force_closure``
+        (docs/theory.md, "Independent regions").
 
     Examples
     --------
@@ -458,6 +462,7 @@ class CheckResult:
     mu: Number | None = None
     quality: float = 0.0
     force_quality: float | None = None
+    force_margin: float | None = None
 
     @classmethod
     def from_core(cls, raw: dict, mu: Number | None = None) -> "CheckResult":
@@ -482,6 +487,7 @@ class CheckResult:
             mu=mu,
             quality=float(raw.get("quality", 0.0)),
             force_quality=None if mu is None else float(raw.get("force_quality", 0.0)),
+            force_margin=None if raw.get("force_margin") is None else float(raw["force_margin"]),
         )
 
     def to_dict(self) -> dict:
@@ -489,7 +495,8 @@ class CheckResult:
 
         Keys, in order: ``form_closure``, ``force_closure`` (only when ``mu`` was
         given), ``second_order``, ``margin`` (null unless form closure), then the
-        extensions ``quality``, ``force_quality`` (with ``mu``), ``second_order_method``,
+        extensions ``quality``, ``force_quality`` and ``force_margin`` (with ``mu``; the
+        margin null unless force closure), ``second_order_method``,
         ``form_certificate`` and, with ``mu``, ``force_certificate``.
 
         Examples
@@ -506,6 +513,7 @@ class CheckResult:
         out["quality"] = self.quality
         if self.force_closure is not None:
             out["force_quality"] = self.force_quality
+            out["force_margin"] = self.force_margin if self.force_closure else None
         out["second_order_method"] = self.second_order_method
         out["form_certificate"] = self.form_certificate
         if self.force_closure is not None:

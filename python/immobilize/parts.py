@@ -288,29 +288,33 @@ class Polygon(Part):
 
     # ------------------------------------------------------------------ regions
 
-    def region(self, features) -> dict | None:
-        """The most robust independent region of a form-closure combination.
+    def region(self, features, *, mu=None) -> dict | None:
+        """The most robust independent region of a form- or force-closure combination.
 
         Every edge finger gets a closed interval of its edge such that any placement
         with each finger inside its interval (vertex fingers at their vertex) holds the
-        part in form closure; the smallest half-width (the *margin*, in the part's length
-        unit) is as large as the engine's search finds (docs/theory.md, "Independent
-        regions"). That the region holds is decided exactly.
+        part in form closure (force closure with friction ``mu``); the smallest
+        half-width (the *margin*, in the part's length unit) is as large as the engine's
+        search finds (docs/theory.md, "Independent regions"). That the region holds is
+        decided exactly.
 
         Parameters
         ----------
         features : list of str
             Feature names such as ``["e0", "e5", "v3"]``.
+        mu : float, Fraction or str, optional
+            Coulomb friction: the region of force closure (``mu = 0`` is form closure).
 
         Returns
         -------
         dict or None
             ``{"margin": m, "region": [{"feature": "e0", "t_min": .., "t_max": ..},
             {"feature": "v3"}, ...], "witness": [Finger, ...]}`` (the witness is the
-            region's centre), or None when the combination admits no form closure. On
-            near-degenerate parts where no box of doubles holds (every form-closure
-            placement needs non-double positions), ``"region"`` is None, ``"margin"`` 0
-            and the witness exact (Fractions).
+            region's centre), or None when the combination admits no form closure (no
+            force closure with ``mu``). On near-degenerate parts where no box of doubles
+            holds (every holding placement needs non-double positions, or force closure
+            holds at isolated placements only), ``"region"`` is None, ``"margin"`` 0 and
+            the witness exact (Fractions).
 
         Examples
         --------
@@ -318,10 +322,19 @@ class Polygon(Part):
         >>> r = part.region(["e0", "e1", "e2", "e3"])
         >>> 0.99 < r["margin"] < 1.0
         True
+
+        Two fingers on opposite sides of the square hold it with friction 0.5 while the
+        line between them stays inside both friction cones: each may slide 1 from the
+        middle.
+
+        >>> r = part.region(["e0", "e2"], mu=0.5)
+        >>> 0.99 < r["margin"] < 1.0
+        True
         """
         items = _feature_items(features)
+        mu = as_mu(mu)
         with core_errors():
-            raw = self._core.region(items)
+            raw = self._core.region(items, mu=mu_to_core(mu))
         if raw is None:
             return None
         margin, intervals, fingers = raw
@@ -336,7 +349,7 @@ class Polygon(Part):
                 region.append({"feature": name, "t_min": iv[0], "t_max": iv[1]})
         return {"margin": float(margin), "region": region, "witness": witness}
 
-    def region_holds(self, features, intervals) -> bool:
+    def region_holds(self, features, intervals, *, mu=None) -> bool:
         """Exactly: does every placement inside the closed intervals hold the part?
 
         Parameters
@@ -346,6 +359,8 @@ class Polygon(Part):
             One ``(t_min, t_max)`` per edge feature (``0 <= t_min <= t_max <= 1``; an end
             at 0 or 1 is a finger at the edge's end, pressing along that edge's normal)
             and ``None`` per vertex feature.
+        mu : float, Fraction or str, optional
+            Coulomb friction: is every placement in force closure?
 
         Examples
         --------
@@ -357,9 +372,10 @@ class Polygon(Part):
         """
         items = _feature_items(features)
         ivs = [None if iv is None else (float(iv[0]), float(iv[1])) for iv in intervals]
+        mu = as_mu(mu)
         with core_errors():
             try:
-                return bool(self._core.region_holds(items, ivs))
+                return bool(self._core.region_holds(items, ivs, mu=mu_to_core(mu)))
             except ValueError as e:
                 raise InvalidGraspError(str(e), kind="bad-interval") from None
 

@@ -142,6 +142,9 @@ impl Polygon {
         }
         d.set_item("second_order", v.second_order)?;
         d.set_item("margin", v.margin)?;
+        if mu.is_some() {
+            d.set_item("force_margin", v.force_margin)?;
+        }
         d.set_item("quality", v.quality)?;
         if let Some(q) = v.force_quality {
             d.set_item("force_quality", q)?;
@@ -290,20 +293,26 @@ impl Polygon {
         questions::write(py, &self.inner, &query.inner, path, format, progress, append)
     }
 
-    /// The most robust region of a combination: `(margin, intervals, witness)`, or None.
-    fn region<'py>(&self, py: Python<'py>, features: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
-        questions::region(py, &self.inner, features)
+    /// The most robust region of a combination: `(margin, intervals, witness)`, or None;
+    /// under force closure with `mu = (num, den)`.
+    #[pyo3(signature = (features, mu=None))]
+    fn region<'py>(&self, py: Python<'py>, features: &Bound<'py, PyAny>, mu: Option<(BigInt, BigInt)>) -> PyResult<Py<PyAny>> {
+        let mu = parse_mu(py, mu)?;
+        questions::region(py, &self.inner, features, mu.as_ref())
     }
 
     /// Exactly: does every placement with each edge finger in its closed interval hold the
     /// part? `intervals`: one `(t_min, t_max)` (0 <= t_min <= t_max <= 1) or None per feature.
+    #[pyo3(signature = (features, intervals, mu=None))]
     fn region_holds<'py>(
         &self,
         py: Python<'py>,
         features: &Bound<'py, PyAny>,
         intervals: Vec<Option<(f64, f64)>>,
+        mu: Option<(BigInt, BigInt)>,
     ) -> PyResult<bool> {
-        questions::region_holds(py, &self.inner, features, intervals)
+        let mu = parse_mu(py, mu)?;
+        questions::region_holds(py, &self.inner, features, intervals, mu.as_ref())
     }
 
     /// The patch grid of edge `edge` for patch length `epsilon` (t values).

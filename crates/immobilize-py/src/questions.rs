@@ -9,6 +9,7 @@ use immobilize::enumerate::{Enumerate, Regions};
 use immobilize::grasp::{Grasp, PatchRegion};
 use immobilize::io::{BackgroundWriter, PatchShape, RecordFormat, RecordKind, RecordWriter};
 use immobilize::part::{Feature, Finger};
+use immobilize::kernel::ExactParam;
 use immobilize::query::{Kind, PatchQuery, Query};
 
 use crate::columns::{grasp_columns, patch_columns, GraspBatches};
@@ -264,9 +265,10 @@ pub fn region<P: Regions<Feature = Feature, Finger = Finger>>(
     py: Python<'_>,
     part: &P,
     features: &Bound<'_, PyAny>,
+    mu: Option<&ExactParam>,
 ) -> PyResult<Py<PyAny>> {
     let fs = parse_features(features)?;
-    let r = py.detach(|| part.region(&fs)).map_err(|e| query_error(py, &e))?;
+    let r = py.detach(|| part.region(&fs, mu)).map_err(|e| query_error(py, &e))?;
     let Some(r) = r else { return Ok(py.None()) };
     let witness = finger_list(py, &r.centre(&fs))?;
     if r.exact.is_some() {
@@ -288,9 +290,10 @@ pub fn region_holds<P: Regions<Feature = Feature>>(
     part: &P,
     features: &Bound<'_, PyAny>,
     intervals: Vec<Option<(f64, f64)>>,
+    mu: Option<&ExactParam>,
 ) -> PyResult<bool> {
     let fs = parse_features(features)?;
-    py.detach(|| part.region_holds(&fs, &intervals)).map_err(|e| query_error(py, &e))
+    py.detach(|| part.region_holds(&fs, &intervals, mu)).map_err(|e| query_error(py, &e))
 }
 
 /// Every holding patch combination as numpy columns.

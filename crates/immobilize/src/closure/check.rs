@@ -1,6 +1,6 @@
 //! The verdicts for one grasp: validation, form and force closure, second order, margin.
 
-use super::region::placement_margin;
+use super::region::{force_placement_margin, placement_margin};
 use super::positive_span::{positive_span, spans, Separator};
 use super::second_order::{self, SecondOrderMethod};
 use crate::kernel::{primitive_direction, Dyadic, ExactParam, Sign};
@@ -37,6 +37,10 @@ pub struct GraspVerdict {
     /// Only for form-closure grasps: the exact robustness radius of the placement (see
     /// [`super::region::placement_margin`]).
     pub margin: Option<f64>,
+    /// Only for force-closure grasps (a friction coefficient given): how far every edge
+    /// finger may slide and keep force closure ([`super::region::force_placement_margin`];
+    /// the margin when `mu = 0`).
+    pub force_margin: Option<f64>,
     /// The wrench-space quality of the placement with frictionless fingers
     /// ([`super::quality`]), 0 unless in form closure.
     pub quality: f64,
@@ -113,6 +117,14 @@ pub fn check_valid_grasp(
         (Some(ok), Some(how))
     };
     let margin = if opts.margin && form_closure { Some(part.to_part_length(placement_margin(part, fingers))) } else { None };
+    let force_margin = match (mu, force_closure) {
+        (Some(m), Some(true)) if opts.margin => Some(if m.sign().is_zero() {
+            part.to_part_length(placement_margin(part, fingers))
+        } else {
+            part.to_part_length(force_placement_margin(part, fingers, m))
+        }),
+        _ => None,
+    };
     GraspVerdict {
         form_closure,
         form_certificate,
@@ -121,6 +133,7 @@ pub fn check_valid_grasp(
         second_order,
         second_order_method,
         margin,
+        force_margin,
         quality: if form_closure { super::quality::quality(part, fingers, 0.0) } else { 0.0 },
         force_quality: match (mu, force_closure) {
             (Some(m), Some(true)) => Some(super::quality::quality(part, fingers, m.value())),

@@ -23,46 +23,42 @@
 //! the patch combinations build on these tests (`enumerate::polygon::regions`).
 
 use crate::grasp::Interval;
-use crate::kernel::{det2, Approx, Dyadic, Ring, Sign};
+use crate::kernel::{det2, Approx, Dyadic, ExactParam, Ring, Sign};
 use crate::part::{Feature, Finger, Polygon};
-use crate::wrench::normals::{circuits, normals, weighted, Circuit, Normal};
+use crate::wrench::normals::{circuits, cone_normals, normals, weighted, Circuit, Normal, MAX_NORMALS};
 
-/// The normals of a combination with each edge finger's torque range over its closed
-/// interval (`intervals` aligned with the features), from its normals over whole edges.
-fn box_normals<R: Ring>(part: &Polygon, whole: &[Normal<R>], intervals: &[Option<Interval>]) -> Vec<Normal<R>> {
-    let mut ns = whole.to_vec();
-    let up = part.sigma() > 0.0;
-    for x in ns.iter_mut() {
-        if !x.edge {
-            continue;
-        }
-        let (t0, t1) = intervals[x.owner].expect("an edge finger has an interval");
-        // Torque at t = 0 and t = 1 (it grows with t exactly when the part is ccw).
-        let (ta, tb) = if up { (x.lo.clone(), x.hi.clone()) } else { (x.hi.clone(), x.lo.clone()) };
-        let d = tb.sub(&ta);
-        let at = |t: f64| if t == 0.0 { ta.clone() } else if t == 1.0 { tb.clone() } else { ta.add(&d.mul(&R::from_f64(t))) };
-        let (p, q) = (at(t0), at(t1));
-        if up {
-            x.lo = p;
-            x.hi = q;
-        } else {
-            x.lo = q;
-            x.hi = p;
-        }
+/// The torque range `(lo, hi)` of one normal over its finger's closed interval
+/// (`intervals` aligned with the features), from its range over the whole edge.
+fn box_torques<R: Ring>(up: bool, x: &Normal<R>, intervals: &[Option<Interval>]) -> (R, R) {
+    if !x.edge {
+        return (x.lo.clone(), x.hi.clone());
     }
-    ns
+    let (t0, t1) = intervals[x.owner].expect("an edge finger has an interval");
+    // Torque at t = 0 and t = 1 (it grows with t exactly when the part is ccw).
+    let (ta, tb) = if up { (&x.lo, &x.hi) } else { (&x.hi, &x.lo) };
+    let d = tb.sub(ta);
+    let at = |t: f64| if t == 0.0 { ta.clone() } else if t == 1.0 { tb.clone() } else { ta.add(&d.mul(&R::from_f64(t))) };
+    let (p, q) = (at(t0), at(t1));
+    if up {
+        (p, q)
+    } else {
+        (q, p)
+    }
 }
 
-/// `(some circuit has H < 0, some circuit has L > 0)`, or `None` when the filter cannot
-/// decide a sign.
-fn box_flags<R: Ring>(ns: &[Normal<R>], circ: &[Circuit<R>]) -> Option<(bool, bool)> {
+/// `(some circuit has H < 0, some circuit has L > 0)` for the torque ranges `lohi` (per
+/// normal), or `None` when the filter cannot decide a sign.
+fn box_flags<R: Ring>(lohi: &[(R, R)], circ: &[Circuit<R>]) -> Option<(bool, bool)> {
     let (mut neg, mut pos) = (false, false);
     for c in circ {
-        if !neg && weighted(c, |j| ns[j].hi.clone()).certain_sign()? == Sign::Negative {
+        if !neg && weighted(c, |j| lohi[j].1.clone()).certain_sign()? == Sign::Negative {
             neg = true;
         }
-        if !pos && weighted(c, |j| ns[j].lo.clone()).certain_sign()? == Sign::Positive {
+        if !pos && weighted(c, |j| lohi[j].0.clone()).certain_sign()? == Sign::Positive {
             pos = true;
+        }
+        if neg && pos {
+            break;
         }
     }
     Some((neg, pos))
@@ -85,9 +81,10 @@ fn covered<R: Ring>(ns: &[Normal<R>], circ: &[Circuit<R>]) -> Option<bool> {
     if !spans {
         return Some(false);
     }
-    let mut cov = vec![false; ns.len()];
+    let mut cov = [false; MAX_NORMALS];
+    let cov = &mut cov[..ns.len()];
     for c in circ {
-        for (j, _) in &c.members {
+        for (j, _) in c.members() {
             cov[*j] = true;
         }
     }
@@ -102,6 +99,14 @@ fn covered<R: Ring>(ns: &[Normal<R>], circ: &[Circuit<R>]) -> Option<bool> {
 pub fn region_holds(part: &Polygon, features: &[Feature], intervals: &[Option<Interval>]) -> bool {
     assert_eq!(features.len(), intervals.len());
     Flags::new(part, features).holds(intervals)
+}
+
+/// [`region_holds`] for force closure with friction `mu > 0`: is every placement of the
+/// box in force closure? Exactly; as for form closure a box holds iff its two extreme
+/// corners do, since the friction-cone edges of a finger gain torque at the same rate.
+pub(crate) fn force_region_holds(part: &Polygon, features: &[Feature], intervals: &[Option<Interval>], mu: &ExactParam) -> bool {
+    assert_eq!(features.len(), intervals.len());
+    Flags::force(part, features, mu).holds(intervals)
 }
 
 /// One force direction with its torques in doubles, about the part's centre.
@@ -125,14 +130,55 @@ pub(crate) struct EdgeF {
     pub(crate) low_at_start: bool,
 }
 
-pub(crate) struct Model {
-    pub(crate) items: Vec<ItemF>,
-    pub(crate) edges: Vec<Option<EdgeF>>,
-    /// Circuits as `(item, weight)` lists, in doubles.
-    pub(crate) circuits: Vec<Vec<(usize, f64)>>,
+/// A circuit in doubles: `(item, weight)` of its two or three members (a slice through
+/// `Deref`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CircuitF {
+    m: [(usize, f64); 3],
+    len: u8,
 }
 
-pub(crate) fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, f64)>>) -> Model {
+impl CircuitF {
+    fn of<R>(members: &[(usize, R)], value: impl Fn(&R) -> f64) -> CircuitF {
+        let mut m = [(usize::MAX, 0.0); 3];
+        for (slot, (j, w)) in m.iter_mut().zip(members) {
+            *slot = (*j, value(w));
+        }
+        CircuitF { m, len: members.len() as u8 }
+    }
+}
+
+impl std::ops::Deref for CircuitF {
+    type Target = [(usize, f64)];
+    fn deref(&self) -> &[(usize, f64)] {
+        &self.m[..self.len as usize]
+    }
+}
+
+/// A combination in doubles for the region constructions (fixed storage: at most 8
+/// fingers, 16 force directions).
+pub(crate) struct Model {
+    pub(crate) items: [ItemF; MAX_NORMALS],
+    edge_slots: [Option<EdgeF>; 8],
+    nfeatures: usize,
+    /// The directions are friction-cone edges (a finger may have two).
+    pub(crate) friction: bool,
+    /// Circuits as `(item, weight)` lists, in doubles.
+    pub(crate) circuits: Vec<CircuitF>,
+}
+
+impl Model {
+    /// Per feature of the combination: its edge finger, `None` at a vertex.
+    #[inline]
+    pub(crate) fn edges(&self) -> &[Option<EdgeF>] {
+        &self.edge_slots[..self.nfeatures]
+    }
+}
+
+/// The combination in doubles: frictionless normals, or the friction-cone edges of
+/// [`crate::wrench::normals::cone_normals`] (same order) under friction `mu`.
+pub(crate) fn model(part: &Polygon, features: &[Feature], circ: Vec<CircuitF>, mu: Option<f64>) -> Model {
+    assert!(features.len() <= 8, "at most 8 features");
     let b = part.working_bbox();
     let centre = [0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])];
     let up = part.sigma() > 0.0;
@@ -147,8 +193,21 @@ pub(crate) fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, 
         }
     };
     let torque = |p: [f64; 2], nv: [f64; 2]| (p[0] - centre[0]) * nv[1] - (p[1] - centre[1]) * nv[0];
-    let mut items = Vec::new();
-    let mut edges = vec![None; features.len()];
+    // The force directions of edge e: its normal, or its two cone edges.
+    let dirs = |e: usize| -> ([[f64; 2]; 2], usize) {
+        let nv = normal(e);
+        match mu {
+            None => ([nv, nv], 1),
+            Some(m) => {
+                let (a, b) = part.working_edge(e);
+                let (dx, dy) = (m * (b[0] - a[0]), m * (b[1] - a[1]));
+                ([[nv[0] + dx, nv[1] + dy], [nv[0] - dx, nv[1] - dy]], 2)
+            }
+        }
+    };
+    let mut items = [ItemF { owner: 0, edge: false, tau: 0.0 }; MAX_NORMALS];
+    let mut nitems = 0;
+    let mut edges = [None; 8];
     for (k, f) in features.iter().enumerate() {
         match *f {
             Feature::Edge(e) => {
@@ -158,17 +217,29 @@ pub(crate) fn model(part: &Polygon, features: &[Feature], circ: Vec<Vec<(usize, 
                 let len = patch_length(part, e);
                 let (lo, hi) = if up { (ta, tb) } else { (tb, ta) };
                 edges[k] = Some(EdgeF { len, beta: (hi - lo) / len, tau_low: lo, low_at_start: up });
-                items.push(ItemF { owner: k, edge: true, tau: lo });
+                let (fs, count) = dirs(e);
+                let low = if up { a } else { bb };
+                for f in &fs[..count] {
+                    // Every direction of the finger gains the same torque per unit of
+                    // sliding (d x (n +- mu d) = d x n).
+                    let tau = if mu.is_none() { lo } else { torque(low, *f) };
+                    items[nitems] = ItemF { owner: k, edge: true, tau };
+                    nitems += 1;
+                }
             }
             Feature::Vertex(v) => {
                 let p = part.working_vertex(v);
                 for e in [(v + n - 1) % n, v] {
-                    items.push(ItemF { owner: k, edge: false, tau: torque(p, normal(e)) });
+                    let (fs, count) = dirs(e);
+                    for f in &fs[..count] {
+                        items[nitems] = ItemF { owner: k, edge: false, tau: torque(p, *f) };
+                        nitems += 1;
+                    }
                 }
             }
         }
     }
-    Model { items, edges, circuits: circ }
+    Model { items, edge_slots: edges, nfeatures: features.len(), friction: mu.is_some(), circuits: circ }
 }
 
 /// Arc length of edge `e` as the patch grid uses it: `sqrt(dx*dx + dy*dy)` in doubles.
@@ -184,6 +255,18 @@ pub fn patch_length(part: &Polygon, e: usize) -> f64 {
 /// (a construction in doubles). Vertex fingers count as exactly placed; with vertex
 /// fingers only it is the part's bounding-box diagonal.
 pub fn placement_margin(part: &Polygon, fingers: &[Finger]) -> f64 {
+    margin_of(part, fingers, None)
+}
+
+/// [`placement_margin`] for force closure under friction `mu`: how far every edge finger
+/// may slide and keep force closure (the box test holds for the friction-cone edges as
+/// for normals; see [`crate::wrench::normals::cone_normals`]), for a placement known to
+/// be in force closure.
+pub(crate) fn force_placement_margin(part: &Polygon, fingers: &[Finger], mu: &ExactParam) -> f64 {
+    margin_of(part, fingers, Some(mu))
+}
+
+fn margin_of(part: &Polygon, fingers: &[Finger], mu: Option<&ExactParam>) -> f64 {
     let features: Vec<Feature> = fingers
         .iter()
         .map(|f| match f {
@@ -191,12 +274,12 @@ pub fn placement_margin(part: &Polygon, fingers: &[Finger]) -> f64 {
             Finger::Vertex { vertex } => Feature::Vertex(*vertex),
         })
         .collect();
-    let m = model(part, &features, Flags::new(part, &features).weights());
+    let m = Flags::of_kind(part, &features, mu).model();
     let mut cap = part.working_diameter();
     // Arc position of each edge finger from its low-torque end.
     let mut pos = vec![0.0; fingers.len()];
     for (k, f) in fingers.iter().enumerate() {
-        if let (Finger::Edge { edge, t }, Some(e)) = (f, m.edges[k]) {
+        if let (Finger::Edge { edge, t }, Some(e)) = (f, m.edges()[k]) {
             let tv = t.value();
             let x = if e.low_at_start { tv } else { 1.0 - tv };
             pos[k] = x * e.len;
@@ -206,11 +289,11 @@ pub fn placement_margin(part: &Polygon, fingers: &[Finger]) -> f64 {
     let (mut rneg, mut rpos) = (0.0f64, 0.0f64);
     for c in &m.circuits {
         let (mut sum, mut rate) = (0.0, 0.0);
-        for &(j, w) in c {
+        for &(j, w) in c.iter() {
             let it = m.items[j];
             if it.edge {
-                let e = m.edges[it.owner].unwrap();
-                sum += w * (e.tau_low + e.beta * pos[it.owner]);
+                let e = m.edges()[it.owner].unwrap();
+                sum += w * (it.tau + e.beta * pos[it.owner]);
                 rate += w * e.beta;
             } else {
                 sum += w * it.tau;
@@ -223,7 +306,7 @@ pub fn placement_margin(part: &Polygon, fingers: &[Finger]) -> f64 {
             rpos = rpos.max(r(sum));
         }
     }
-    // A placement in form closure has a positive radius; only rounding could say 0.
+    // A placement in form (force) closure has a positive radius; only rounding could say 0.
     rneg.min(rpos).min(cap).max(f64::from_bits(1))
 }
 
@@ -231,6 +314,8 @@ pub fn placement_margin(part: &Polygon, fingers: &[Finger]) -> f64 {
 pub(crate) struct Flags<'a> {
     part: &'a Polygon,
     features: &'a [Feature],
+    /// Friction: the force directions are the cone edges.
+    mu: Option<&'a ExactParam>,
     /// The filtered normals of the combination (torques over whole edges).
     pub(crate) approx_ns: Vec<Normal<Approx>>,
     pub(crate) approx: Option<Vec<Circuit<Approx>>>,
@@ -250,11 +335,33 @@ impl<'a> Flags<'a> {
     /// `normals::<Approx>(part, features)`, say from a table of every feature's).
     pub(crate) fn with_normals(part: &'a Polygon, features: &'a [Feature], approx_ns: Vec<Normal<Approx>>) -> Flags<'a> {
         let approx = circuits(&approx_ns);
-        Flags { part, features, approx_ns, approx, exact_ns: std::cell::OnceCell::new(), exact: std::cell::OnceCell::new(), covered: std::cell::OnceCell::new() }
+        Flags { part, features, mu: None, approx_ns, approx, exact_ns: std::cell::OnceCell::new(), exact: std::cell::OnceCell::new(), covered: std::cell::OnceCell::new() }
+    }
+
+    /// The box tests of force closure under friction `mu` (cone edges for normals).
+    pub(crate) fn force(part: &'a Polygon, features: &'a [Feature], mu: &'a ExactParam) -> Flags<'a> {
+        let approx_ns = cone_normals::<Approx>(part, features, mu);
+        Flags { mu: Some(mu), ..Flags::with_normals(part, features, approx_ns) }
+    }
+
+    /// Frictionless (`None`) or under friction.
+    pub(crate) fn of_kind(part: &'a Polygon, features: &'a [Feature], mu: Option<&'a ExactParam>) -> Flags<'a> {
+        match mu {
+            None => Flags::new(part, features),
+            Some(m) => Flags::force(part, features, m),
+        }
+    }
+
+    /// The combination in doubles, with these circuits, for the region constructions.
+    pub(crate) fn model(&self) -> Model {
+        model(self.part, self.features, self.weights(), self.mu.map(|m| m.value()))
     }
 
     fn exact_normals(&self) -> &[Normal<Dyadic>] {
-        self.exact_ns.get_or_init(|| normals::<Dyadic>(self.part, self.features))
+        self.exact_ns.get_or_init(|| match self.mu {
+            None => normals::<Dyadic>(self.part, self.features),
+            Some(m) => cone_normals::<Dyadic>(self.part, self.features, m),
+        })
     }
 
     fn exact_circuits(&self) -> &[Circuit<Dyadic>] {
@@ -281,21 +388,27 @@ impl<'a> Flags<'a> {
     }
 
     /// The circuits' weights in doubles (constructions).
-    pub(crate) fn weights(&self) -> Vec<Vec<(usize, f64)>> {
+    pub(crate) fn weights(&self) -> Vec<CircuitF> {
         match &self.approx {
-            Some(c) => c.iter().map(|c| c.members.iter().map(|(j, w)| (*j, w.v)).collect()).collect(),
-            None => self.exact_circuits().iter().map(|c| c.members.iter().map(|(j, w)| (*j, w.to_f64())).collect()).collect(),
+            Some(c) => c.iter().map(|c| CircuitF::of(c.members(), |w| w.v)).collect(),
+            None => self.exact_circuits().iter().map(|c| CircuitF::of(c.members(), |w| w.to_f64())).collect(),
         }
     }
 
     /// `(some circuit has H < 0, some has L > 0)` over the box, exactly.
     pub(crate) fn of(&self, iv: &[Option<Interval>]) -> (bool, bool) {
+        let up = self.part.sigma() > 0.0;
         if let Some(c) = &self.approx {
-            if let Some(v) = box_flags(&box_normals(self.part, &self.approx_ns, iv), c) {
+            // In the filter on the stack (the common case, once or twice per record).
+            let mut lohi = [(Approx::exact(0.0), Approx::exact(0.0)); MAX_NORMALS];
+            for (slot, x) in lohi.iter_mut().zip(&self.approx_ns) {
+                *slot = box_torques(up, x, iv);
+            }
+            if let Some(v) = box_flags(&lohi[..self.approx_ns.len()], c) {
                 return v;
             }
         }
-        let ns = box_normals(self.part, self.exact_normals(), iv);
-        box_flags(&ns, self.exact_circuits()).expect("the exact kernel always decides")
+        let lohi: Vec<(Dyadic, Dyadic)> = self.exact_normals().iter().map(|x| box_torques(up, x, iv)).collect();
+        box_flags(&lohi, self.exact_circuits()).expect("the exact kernel always decides")
     }
 }

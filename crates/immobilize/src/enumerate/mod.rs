@@ -31,6 +31,7 @@ use std::io;
 use rayon::prelude::*;
 
 use crate::grasp::{Interval, PatchRegion, Region};
+use crate::kernel::ExactParam;
 use crate::part::Part;
 
 pub use crate::query::{Counts, FeatureCounts, Kind, PatchQuery, Progress, Query, QueryError};
@@ -90,13 +91,19 @@ pub trait Enumerate: Part {
 
 /// Independent regions (thesis chapter 7): boxes of placements that all hold the part.
 pub trait Regions: Part {
-    /// The most robust region of a form-closure combination (aligned with `features`),
-    /// or `None` when it admits no form closure.
-    fn region(&self, features: &[Self::Feature]) -> Result<Option<Region>, QueryError>;
+    /// The most robust region of a combination (aligned with `features`) under form
+    /// closure (`mu` `None`) or force closure with friction `mu`, or `None` when it admits
+    /// neither.
+    fn region(&self, features: &[Self::Feature], mu: Option<&ExactParam>) -> Result<Option<Region>, QueryError>;
 
     /// Exactly: does every placement with each finger in its closed interval (`None` for
-    /// a finger at a vertex) hold the part in form closure?
-    fn region_holds(&self, features: &[Self::Feature], intervals: &[Option<Interval>]) -> Result<bool, QueryError>;
+    /// a finger at a vertex) hold the part in form closure (force closure with `mu`)?
+    fn region_holds(
+        &self,
+        features: &[Self::Feature],
+        intervals: &[Option<Interval>],
+        mu: Option<&ExactParam>,
+    ) -> Result<bool, QueryError>;
 
     /// The patch ends `t_0 = 0 < t_1 < ...` of a feature for patch length `epsilon`.
     fn patch_grid(&self, feature: Self::Feature, epsilon: f64) -> Result<Vec<f64>, QueryError>;

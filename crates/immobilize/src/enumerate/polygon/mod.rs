@@ -21,6 +21,7 @@ use std::io;
 use rayon::prelude::*;
 
 use crate::closure::validate_mu;
+use crate::kernel::ExactParam;
 use crate::grasp::{combination_type, Grasp, Interval, PatchRegion, Region};
 use crate::part::{Feature, Finger, Part, Polygon};
 use crate::query::{check_epsilon, Algorithm, Counts, FeatureCounts, Kind, PatchQuery, Progress, Query, QueryError};
@@ -302,16 +303,27 @@ impl Enumerate for Polygon {
 const MAX_REGION_FEATURES: usize = 8;
 
 impl Regions for Polygon {
-    fn region(&self, features: &[Feature]) -> Result<Option<Region>, QueryError> {
+    fn region(&self, features: &[Feature], mu: Option<&ExactParam>) -> Result<Option<Region>, QueryError> {
         self.validate_features(features).map_err(QueryError::Finger)?;
         if features.len() > MAX_REGION_FEATURES {
             return Err(QueryError::Invalid(format!("{} features: at most {MAX_REGION_FEATURES}", features.len())));
         }
-        Ok(combination::region::best_region(self, features, 0.0).map(|r| self.region_in_part_units(r)))
+        let r = match friction(mu)? {
+            None => combination::region::best_region(self, features, 0.0),
+            Some(m) => match combination::region::best_force_region(self, features, m, 0.0) {
+                Some(r) => Some(r),
+                // Force closure at isolated placements only (or beyond the doubles): the
+                // exact witness as a point region, as for form closure.
+                None => force::force_closure_witness(self, features, m)
+                    .map(|w| Region { intervals: vec![None; features.len()], margin: 0.0, exact: Some(w) }),
+            },
+        };
+        Ok(r.map(|r| self.region_in_part_units(r)))
     }
 
-    fn region_holds(&self, features: &[Feature], intervals: &[Option<Interval>]) -> Result<bool, QueryError> {
+    fn region_holds(&self, features: &[Feature], intervals: &[Option<Interval>], mu: Option<&ExactParam>) -> Result<bool, QueryError> {
         self.validate_features(features).map_err(QueryError::Finger)?;
+        let mu = friction(mu)?;
         let invalid = |m: String| Err(QueryError::Invalid(m));
         if features.len() != intervals.len() {
             return invalid(format!("{} features but {} intervals", features.len(), intervals.len()));
@@ -333,7 +345,10 @@ impl Regions for Polygon {
                 (Feature::Vertex(_), None) => {}
             }
         }
-        Ok(crate::closure::region::region_holds(self, features, intervals))
+        Ok(match mu {
+            None => crate::closure::region::region_holds(self, features, intervals),
+            Some(m) => crate::closure::region::force_region_holds(self, features, intervals, m),
+        })
     }
 
     fn patch_grid(&self, feature: Feature, epsilon: f64) -> Result<Vec<f64>, QueryError> {
@@ -375,5 +390,17 @@ impl Regions for Polygon {
             progress,
         )?;
         Ok(counts)
+    }
+}
+
+/// The friction of a region question: `None` for form closure (no `mu`, or `mu = 0`:
+/// frictionless fingers), else the validated `mu`.
+fn friction(mu: Option<&ExactParam>) -> Result<Option<&ExactParam>, QueryError> {
+    match mu {
+        None => Ok(None),
+        Some(m) => {
+            validate_mu(m).map_err(QueryError::Finger)?;
+            Ok((!m.sign().is_zero()).then_some(m))
+        }
     }
 }

@@ -73,7 +73,7 @@ fn decide<R: Ring>(ns: &[Normal<R>]) -> Option<bool> {
     let circ = circuits(ns)?;
     let mut covered = vec![false; ns.len()];
     for c in &circ {
-        for (j, _) in &c.members {
+        for (j, _) in c.members() {
             covered[*j] = true;
         }
     }

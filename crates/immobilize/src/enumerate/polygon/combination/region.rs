@@ -15,7 +15,8 @@
 //! smallest half-width of the confirmed box (a construction); that the box holds is
 //! exact.
 
-use crate::closure::region::{model, region_holds, Flags, Model};
+use crate::closure::region::{Flags, Model};
+use crate::kernel::ExactParam;
 use crate::grasp::{Interval, Region};
 use crate::part::{Feature, Finger, Polygon};
 use super::{admits_form_closure, NormalTable};
@@ -24,9 +25,12 @@ fn vertex_sum(m: &Model, c: &[(usize, f64)]) -> f64 {
     c.iter().filter(|(j, _)| !m.items[*j].edge).map(|&(j, x)| x * m.items[j].tau).sum()
 }
 
+/// The intervals of a box, per feature (the first `features.len()`; `None` at a vertex).
+type Boxed = [Option<Interval>; 8];
+
 /// A box in arc lengths from each edge's low-torque end: `(start, half-width)`.
 struct ArcBox {
-    start: Vec<f64>,
+    start: [f64; 8],
     delta: f64,
     /// The pair of circuits `(C, C')` (indices into the model's circuits).
     pair: (usize, usize),
@@ -38,6 +42,11 @@ struct Pair<'m> {
     /// Per finger: weight in `C`, in `C'` (0 when not a member; edge fingers only).
     wc: [f64; 8],
     wp: [f64; 8],
+    /// Per finger: its members' weighted torques at the edge's low-torque end, in `C` and
+    /// in `C'` (a frictionless finger has one member, with torque `tau_low`; under
+    /// friction a finger may have two, both gaining `beta` per unit of sliding).
+    hc0: [f64; 8],
+    hp0: [f64; 8],
     /// Torque sums of the vertex members.
     vc: f64,
     vp: f64,
@@ -49,23 +58,26 @@ struct Pair<'m> {
 impl<'m> Pair<'m> {
     pub(crate) fn new(m: &'m Model, c: &[(usize, f64)], cp: &[(usize, f64)]) -> Pair<'m> {
         let (mut wc, mut wp) = ([0.0; 8], [0.0; 8]);
-        for (w, circ) in [(&mut wc, c), (&mut wp, cp)] {
+        let (mut hc0, mut hp0) = ([0.0; 8], [0.0; 8]);
+        for (w, h, circ) in [(&mut wc, &mut hc0, c), (&mut wp, &mut hp0, cp)] {
             for &(j, x) in circ {
-                if m.items[j].edge {
-                    w[m.items[j].owner] += x;
+                let it = m.items[j];
+                if it.edge {
+                    w[it.owner] += x;
+                    h[it.owner] += x * it.tau;
                 }
             }
         }
         let mut shared = [0usize; 8];
         let mut nshared = 0;
-        for f in 0..m.edges.len() {
+        for f in 0..m.edges().len() {
             if wc[f] > 0.0 && wp[f] > 0.0 {
                 shared[nshared] = f;
                 nshared += 1;
             }
         }
         shared[..nshared].sort_by(|&x, &y| (wp[y] / wc[y]).total_cmp(&(wp[x] / wc[x])));
-        Pair { m, wc, wp, vc: vertex_sum(m, c), vp: vertex_sum(m, cp), shared, nshared }
+        Pair { m, wc, wp, hc0, hp0, vc: vertex_sum(m, c), vp: vertex_sum(m, cp), shared, nshared }
     }
 
     /// Is a box of half-width `delta` feasible? Returns the positions of the intervals'
@@ -83,19 +95,21 @@ impl<'m> Pair<'m> {
         let m = self.m;
         let mut start = [0.0; 8];
         let (mut hfix, mut lfix) = (self.vc, self.vp);
-        for (f, e) in m.edges.iter().enumerate() {
+        for (f, e) in m.edges().iter().enumerate() {
             let Some(e) = e else { continue };
             if e.len - 2.0 * delta < 0.0 {
                 return None;
             }
             let (a, b) = (self.wc[f], self.wp[f]);
+            // (Frictionless: one member per finger, in the rounding of the first version.)
+            let single = !m.friction;
             if a > 0.0 {
-                hfix += a * (e.tau_low + 2.0 * e.beta * delta);
+                hfix += if single { a * (e.tau_low + 2.0 * e.beta * delta) } else { self.hc0[f] + a * 2.0 * e.beta * delta };
             }
             if a > 0.0 && b > 0.0 {
-                lfix += b * e.tau_low;
+                lfix += self.hp0[f];
             } else if b > 0.0 {
-                lfix += b * (e.tau_low + e.beta * (e.len - 2.0 * delta));
+                lfix += if single { b * (e.tau_low + e.beta * (e.len - 2.0 * delta)) } else { self.hp0[f] + b * e.beta * (e.len - 2.0 * delta) };
                 start[f] = e.len - 2.0 * delta;
             } else if a > 0.0 {
                 start[f] = 0.0;
@@ -111,7 +125,7 @@ impl<'m> Pair<'m> {
         // they buy the most L per unit of H.
         let mut val = 0.0;
         for &f in &self.shared[..self.nshared] {
-            let e = m.edges[f].unwrap();
+            let e = m.edges()[f].unwrap();
             let vmax = e.beta * (e.len - 2.0 * delta);
             let v = vmax.min(cap / self.wc[f]).max(0.0);
             start[f] = (v / e.beta).clamp(0.0, e.len - 2.0 * delta);
@@ -123,34 +137,29 @@ impl<'m> Pair<'m> {
 }
 
 /// The best box of a pair of circuits, by bisection on the half-width.
-fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat: f64) -> Option<ArcBox> {
-    let pair = Pair::new(m, c, cp);
-    // Upper bound: H_C < 0 with every member at its best end, likewise L_C'.
-    let mut ub = dmax;
+/// The bounds on the half-width of a pair `(C, C')`: `(from C, from C')`, `H_C < 0`
+/// with every member at its best end, and `L_C' > 0` likewise (`INFINITY` when the
+/// condition holds whatever the width, `None` when it never holds). The pair's bound is
+/// `min(dmax, both)`; each part depends on its own circuit only.
+fn bounds(m: &Model, pair: &Pair<'_>) -> (Option<f64>, Option<f64>) {
     let (mut hc, mut rc, mut lp, mut rp) = (pair.vc, 0.0, pair.vp, 0.0);
-    for (f, e) in m.edges.iter().enumerate() {
+    for (f, e) in m.edges().iter().enumerate() {
         let Some(e) = e else { continue };
-        hc += pair.wc[f] * e.tau_low;
+        hc += pair.hc0[f];
         rc += pair.wc[f] * 2.0 * e.beta;
-        lp += pair.wp[f] * (e.tau_low + e.beta * e.len);
+        lp += if m.friction { pair.hp0[f] + pair.wp[f] * e.beta * e.len } else { pair.wp[f] * (e.tau_low + e.beta * e.len) };
         rp += pair.wp[f] * 2.0 * e.beta;
     }
-    if rc > 0.0 {
-        ub = ub.min(-hc / rc);
-    } else if !(hc < 0.0) {
-        return None;
-    }
-    if rp > 0.0 {
-        ub = ub.min(lp / rp);
-    } else if !(lp > 0.0) {
-        return None;
-    }
-    if !(ub > 0.0) || ub <= beat {
-        return None;
-    }
-    let k = m.edges.len();
+    let from_c = if rc > 0.0 { Some(-hc / rc) } else { (hc < 0.0).then_some(f64::INFINITY) };
+    let from_cp = if rp > 0.0 { Some(lp / rp) } else { (lp > 0.0).then_some(f64::INFINITY) };
+    (from_c, from_cp)
+}
+
+/// The best box of a pair of circuits below the pair's bound `ub` (> 0), by false
+/// position on the half-width.
+fn pair_best(pair: &Pair<'_>, ub: f64) -> Option<ArcBox> {
     if let Some(s) = pair.feasible(ub) {
-        return Some(ArcBox { start: s[..k].to_vec(), delta: ub, pair: (0, 0) });
+        return Some(ArcBox { start: s, delta: ub, pair: (0, 0) });
     }
     // A feasible lower end: thin parts (slots, slits) may need a delta far below ub.
     let mut lo = ub * (1.0 / 1_073_741_824.0);
@@ -211,16 +220,15 @@ fn pair_best(m: &Model, c: &[(usize, f64)], cp: &[(usize, f64)], dmax: f64, beat
         }
         bisect = !(hi - lo <= 0.5 * width);
     }
-    Some(ArcBox { start: best[..k].to_vec(), delta: lo, pair: (0, 0) })
+    Some(ArcBox { start: best, delta: lo, pair: (0, 0) })
 }
 
 /// Intervals (in `t`) of a box shrunk about its centre to half-width `delta`, or `None`
 /// when an interval would touch an end of its edge.
-fn intervals_of(m: &Model, bx: &ArcBox, delta: f64) -> Option<Vec<Option<Interval>>> {
-    let mut out = Vec::with_capacity(m.edges.len());
-    for (f, e) in m.edges.iter().enumerate() {
+fn intervals_of(m: &Model, bx: &ArcBox, delta: f64) -> Option<Boxed> {
+    let mut out = [None; 8];
+    for (f, e) in m.edges().iter().enumerate() {
         let Some(e) = e else {
-            out.push(None);
             continue;
         };
         let c = bx.start[f] + bx.delta;
@@ -232,7 +240,7 @@ fn intervals_of(m: &Model, bx: &ArcBox, delta: f64) -> Option<Vec<Option<Interva
         if !(a > 0.0 && b < 1.0 && a <= b) {
             return None;
         }
-        out.push(Some((a, b)));
+        out[f] = Some((a, b));
     }
     Some(out)
 }
@@ -244,14 +252,13 @@ fn intervals_of(m: &Model, bx: &ArcBox, delta: f64) -> Option<Vec<Option<Interva
 /// ends bind (the box was shrunk from the optimum by `2^-20` only), so the result is a
 /// maximal box for that certificate, and independent of the order of the fingers.
 /// `None` when no end is free.
-fn extend(m: &Model, pair: (usize, usize), iv: &[Option<Interval>]) -> Option<Vec<Option<Interval>>> {
+fn extend(m: &Model, pair: (usize, usize), iv: &Boxed) -> Option<Boxed> {
     let (c, cp) = (&m.circuits[pair.0], &m.circuits[pair.1]);
     let member = |circ: &[(usize, f64)], f: usize| circ.iter().any(|(j, _)| m.items[*j].edge && m.items[*j].owner == f);
     let mut grew = false;
-    let mut out = Vec::with_capacity(iv.len());
-    for (f, x) in iv.iter().enumerate() {
-        let (Some(e), Some((a0, b0))) = (m.edges[f], *x) else {
-            out.push(*x);
+    let mut out = *iv;
+    for (f, x) in iv[..m.edges().len()].iter().enumerate() {
+        let (Some(e), Some((a0, b0))) = (m.edges()[f], *x) else {
             continue;
         };
         // In t: the low-torque end is t = 0 when `low_at_start`.
@@ -264,7 +271,7 @@ fn extend(m: &Model, pair: (usize, usize), iv: &[Option<Interval>]) -> Option<Ve
             return None;
         }
         grew |= a < a0 || b > b0;
-        out.push(Some((a, b)));
+        out[f] = Some((a, b));
     }
     grew.then_some(out)
 }
@@ -304,53 +311,94 @@ pub fn best_region(part: &Polygon, features: &[Feature], beat: f64) -> Option<Re
     best_region_of(Flags::new(part, features), part, features, beat)
 }
 
-/// [`best_region`] with the combination's box tests prepared (their circuits).
-pub(crate) fn best_region_of(flags: Flags<'_>, part: &Polygon, features: &[Feature], beat: f64) -> Option<Region> {
+/// The most robust box of doubles that the exact test of `flags` accepts (frictionless
+/// or under friction), or `None` when the search finds none.
+fn best_box(flags: &Flags<'_>, part: &Polygon, features: &[Feature], beat: f64) -> Option<Region> {
     assert!(features.len() <= 8, "at most 8 features");
     if !features.iter().any(|f| matches!(f, Feature::Edge(_))) {
         let iv = vec![None; features.len()];
-        return region_holds(part, features, &iv).then(|| Region { intervals: iv, margin: part.working_diameter(), exact: None });
+        return flags.holds(&iv).then(|| Region { intervals: iv, margin: part.working_diameter(), exact: None });
     }
     // The exact box tests below share the combination's circuits.
-    let m = model(part, features, flags.weights());
-    let dmax = m.edges.iter().flatten().map(|e| 0.5 * e.len).fold(f64::INFINITY, f64::min);
+    let m = flags.model();
+    let dmax = m.edges().iter().flatten().map(|e| 0.5 * e.len).fold(f64::INFINITY, f64::min);
     let mut best: Option<ArcBox> = None;
-    for (i, c) in m.circuits.iter().enumerate() {
-        for (j, cp) in m.circuits.iter().enumerate() {
-            if i == j {
-                continue;
+    let mut search = |i: usize, j: usize, pair: &Pair<'_>, ub: f64| {
+        let floor = best.as_ref().map_or(0.0, |b: &ArcBox| b.delta).max(beat);
+        if !(ub > 0.0) || ub <= floor {
+            return false;
+        }
+        if let Some(b) = pair_best(pair, ub) {
+            if best.as_ref().map_or(true, |x| b.delta > x.delta) {
+                best = Some(ArcBox { pair: (i, j), ..b });
             }
-            let floor = best.as_ref().map_or(0.0, |b| b.delta);
-            if let Some(b) = pair_best(&m, c, cp, dmax, floor.max(beat)) {
-                if best.as_ref().map_or(true, |x| b.delta > x.delta) {
-                    best = Some(ArcBox { pair: (i, j), ..b });
+        }
+        true
+    };
+    if !m.friction {
+        // A few circuits: every ordered pair, in order.
+        for (i, c) in m.circuits.iter().enumerate() {
+            for (j, cp) in m.circuits.iter().enumerate() {
+                if i == j {
+                    continue;
                 }
+                let pair = Pair::new(&m, c, cp);
+                if let (Some(a), Some(b)) = bounds(&m, &pair) {
+                    search(i, j, &pair, dmax.min(a).min(b));
+                }
+            }
+        }
+    } else {
+        // Under friction, dozens of circuits: each circuit's two bounds once, then the
+        // pairs of largest bound first, so that the first boxes found cut the rest.
+        let per: Vec<(Option<f64>, Option<f64>)> = m.circuits.iter().map(|c| bounds(&m, &Pair::new(&m, c, c))).collect();
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (i, (from_c, _)) in per.iter().enumerate() {
+            for (j, (_, from_cp)) in per.iter().enumerate() {
+                if let (true, Some(a), Some(b)) = (i != j, from_c, from_cp) {
+                    let ub = dmax.min(*a).min(*b);
+                    if ub > 0.0 && ub > beat {
+                        pairs.push((ub, i, j));
+                    }
+                }
+            }
+        }
+        pairs.sort_by(|x, y| y.0.total_cmp(&x.0));
+        for (ub, i, j) in pairs {
+            if !search(i, j, &Pair::new(&m, &m.circuits[i], &m.circuits[j]), ub) {
+                break;
             }
         }
     }
     if let Some(bx) = best {
-        let holds = |s: f64| -> Option<Vec<Option<Interval>>> {
-            intervals_of(&m, &bx, bx.delta * s).filter(|iv| flags.holds(iv))
+        let k = features.len();
+        let holds = |iv: &Boxed| flags.holds(&iv[..k]);
+        let region = |iv: &Boxed| {
+            let margin = half_width(part, features, &iv[..k]);
+            Some(Region { intervals: iv[..k].to_vec(), margin, exact: None })
         };
         let mut failed = 1.0;
         for shrink in [1.0 - 1.0 / 1_048_576.0, 1.0 - 1.0 / 4096.0, 1.0 - 1.0 / 64.0, 0.75, 0.5, 0.25, 0.0625, 1.0 / 1024.0] {
+            let Some(mut iv) = intervals_of(&m, &bx, bx.delta * shrink) else {
+                failed = shrink;
+                continue;
+            };
             // The common case first, one exact test: the first box's maximal extension
             // holds (and with it the box inside it), the region the steps below give.
-            if failed == 1.0 {
-                let big = intervals_of(&m, &bx, bx.delta * shrink).and_then(|iv| extend(&m, bx.pair, &iv));
-                if let Some(big) = big.filter(|b| flags.holds(b)) {
-                    let margin = half_width(part, features, &big);
-                    return Some(Region { intervals: big, margin, exact: None });
+            let big = if failed == 1.0 { extend(&m, bx.pair, &iv) } else { None };
+            if let Some(big) = big {
+                if holds(&big) {
+                    return region(&big);
                 }
             }
-            if let Some(mut iv) = holds(shrink) {
+            if holds(&iv) {
                 // Rounding in the doubles' box (thin parts): the largest shrink that the
                 // exact test accepts, by bisection (boxes about one centre are nested).
                 let mut ok = shrink;
                 if failed < 1.0 {
                     for _ in 0..24 {
                         let s = 0.5 * (ok + failed);
-                        match holds(s) {
+                        match intervals_of(&m, &bx, bx.delta * s).filter(|v| holds(v)) {
                             Some(v) => {
                                 ok = s;
                                 iv = v;
@@ -359,17 +407,30 @@ pub(crate) fn best_region_of(flags: Flags<'_>, part: &Polygon, features: &[Featu
                         }
                     }
                 }
-                // Maximal: every interval extended until the pair's conditions bind.
-                if let Some(big) = extend(&m, bx.pair, &iv) {
-                    if flags.holds(&big) {
-                        iv = big;
+                // Maximal: every interval extended until the pair's conditions bind
+                // (already tried, and failed, for the first box).
+                if failed < 1.0 {
+                    if let Some(big) = extend(&m, bx.pair, &iv) {
+                        if holds(&big) {
+                            iv = big;
+                        }
                     }
                 }
-                let margin = half_width(part, features, &iv);
-                return Some(Region { intervals: iv, margin, exact: None });
+                return region(&iv);
             }
             failed = shrink;
         }
+    }
+    None
+}
+
+/// [`best_region`] with the combination's box tests prepared (their circuits).
+pub(crate) fn best_region_of(flags: Flags<'_>, part: &Polygon, features: &[Feature], beat: f64) -> Option<Region> {
+    if let Some(r) = best_box(&flags, part, features, beat) {
+        return Some(r);
+    }
+    if !features.iter().any(|f| matches!(f, Feature::Edge(_))) {
+        return None;
     }
     if beat > 0.0 {
         return None;
@@ -394,4 +455,15 @@ pub(crate) fn best_region_of(flags: Flags<'_>, part: &Polygon, features: &[Featu
         return Some(Region { intervals: iv, margin: 0.0, exact: None });
     }
     Some(Region { intervals: vec![None; features.len()], margin: 0.0, exact: Some(w) })
+}
+
+/// The most robust region of a combination under force closure with friction `mu`: the
+/// box of placements of largest smallest half-width every placement of which is in
+/// force closure (a box holds iff its two extreme corners do, as for form closure: the
+/// friction-cone edges of one finger gain torque at the same rate as it slides), or
+/// `None` when no box of doubles with a positive margin is found (the combination may
+/// still admit force closure at isolated placements, or need more care than doubles
+/// give). `mu > 0`.
+pub(crate) fn best_force_region(part: &Polygon, features: &[Feature], mu: &ExactParam, beat: f64) -> Option<Region> {
+    best_box(&Flags::force(part, features, mu), part, features, beat).filter(|r| r.margin > 0.0)
 }

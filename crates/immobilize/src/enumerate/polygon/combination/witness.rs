@@ -734,7 +734,7 @@ pub(crate) fn form_closure_witness(part: &Polygon, features: &[Feature]) -> Opti
     let k = ns.len();
     let vec_of = |c: &Circuit<Dyadic>| {
         let mut v = vec![BigRational::zero(); k];
-        for (j, w) in &c.members {
+        for (j, w) in c.members() {
             v[*j] = q(w);
         }
         v

@@ -5,6 +5,7 @@ use num_bigint::BigInt;
 
 use crate::closure::positive_span::{separating_pair, Separator, SpanPredicates};
 use crate::kernel::{cross3, cross_nonzero_static, det3, det3_static, Dyadic, ExactParam, Sign};
+use crate::enumerate::polygon::combination::region::best_force_region;
 use crate::part::{Feature, Finger, Polygon};
 use crate::wrench::WrenchSet;
 use super::table::{Corner, Table, PER};
@@ -295,8 +296,21 @@ pub(crate) fn placement_closes(part: &Polygon, fingers: &[Finger], mu: &ExactPar
     crate::closure::positive_span::spans(&ws)
 }
 
-/// A force-closure placement of distinct features that admit one (checked exactly).
+/// A force-closure placement of distinct features that admit one (checked exactly): the
+/// centre of the combination's most robust force-closure box, at short decimals (at
+/// least 3/4 of its margin about it), where a box of doubles with a positive margin
+/// holds; else a placement built from a balance of the corner wrenches.
 pub(crate) fn witness(part: &Polygon, t: &Table, mu: &ExactParam, feats: &[u32]) -> Vec<Finger> {
+    let features: Vec<Feature> = feats.iter().map(|&i| t.features[i as usize]).collect();
+    if let Some(r) = best_force_region(part, &features, mu, 0.0) {
+        return r.centre(&features);
+    }
+    constructed(part, t, mu, feats)
+}
+
+/// The placement of [`witness`] built without the region: from a balance of the corner
+/// wrenches (in doubles when that holds exactly, else exact).
+fn constructed(part: &Polygon, t: &Table, mu: &ExactParam, feats: &[u32]) -> Vec<Finger> {
     if let Some(lam) = float_weights(t, feats) {
         let share = |a: &f64, b: &f64, c: &f64, d: &f64| ExactParam::from_f64((c + d) / (a + b + c + d)).ok();
         if let Some(f) = fingers_from(t, feats, &lam, share) {

@@ -134,7 +134,7 @@ pub fn patch_tuples(
         let mut all_certain = true;
         for c in circ {
             let mut s = Approx::exact(0.0);
-            for (j, w) in &c.members {
+            for (j, w) in c.members() {
                 let x = &approx_ns[*j];
                 let tau = if x.edge {
                     let p = pidx[x.owner];
