@@ -11,6 +11,7 @@ scales (the exact witness of a part scaled by 2^1017).
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -201,6 +202,25 @@ def test_units_with_control_characters_are_refused(tmp_path):
     path = tmp_path / "part.json"
     path.write_text(json.dumps({"vertices": [[0, 0], [3, 0], [0, 3]], "units": "mm\x1b[31mRED"}))
     assert_one_line_error(timed_cli("info", str(path)), r'"units": expected a short unit name')
+
+
+def test_a_part_spanning_the_range_of_doubles_is_refused(tmp_path):
+    """One coordinate near 1e300 and another near 1e-300: no exact power-of-two scaling
+    brings the part near 1, so margins, regions and qualities would overflow or round
+    away; the part is refused (issue 27: constructions correct at every scale the
+    decisions are, or refused with a clear error)."""
+    from immobilize import InvalidPartError, Polygon
+    span = [[0.0, 0.0], [1e300, 0.0], [1e300, 1e300], [1e-300, 1e300]]
+    with pytest.raises(InvalidPartError) as err:
+        Polygon(span)
+    assert err.value.kind == "coordinate-span" and err.value.vertices == (1, 3)
+    path = tmp_path / "span.json"
+    path.write_text(json.dumps({"vertices": span}))
+    assert_one_line_error(timed_cli("info", str(path)), r"span more than doubles hold", r"v1", r"v3")
+    # The same shape without the tiny detail, and at either end of the range alone, reads.
+    for k in (-1000, 0, 1000):
+        Polygon([[math.ldexp(x, k), math.ldexp(y, k)] for x, y in [[0, 0], [3, 0], [3, 3], [1, 3]]])
+    Polygon([[0.0, 0.0], [1e300, 0.0], [1e300, 1e300], [0.0, 1e300]])
 
 
 def test_a_negative_svg_rect_is_not_a_part(tmp_path):

@@ -37,8 +37,10 @@ class InvalidPartError(ImmobilizeError):
     ----------
     kind : str or None
         Machine-readable reason: ``too-few-vertices``, ``non-finite``,
-        ``repeated-vertex``, ``zero-length-edge``, ``self-intersection``, or
-        ``bad-shape`` when the vertex array is not (n, 2).
+        ``repeated-vertex``, ``zero-length-edge``, ``self-intersection``,
+        ``coordinate-span`` (coordinates from near the top of the range of doubles to
+        below what one scaling keeps exact), or ``bad-shape`` when the vertex array is
+        not (n, 2).
     vertices : tuple of int
         File indices of the vertices involved.
     edges : tuple of int

@@ -18,6 +18,7 @@ pub fn part_error(py: Python<'_>, e: &PolygonError) -> PyErr {
         PolygonError::RepeatedVertex { first, second, .. } => ("repeated-vertex", vec![*first, *second], vec![]),
         PolygonError::ZeroLengthEdge { edge } => ("zero-length-edge", vec![], vec![*edge]),
         PolygonError::SelfIntersection { first, second, .. } => ("self-intersection", vec![], vec![*first, *second]),
+        PolygonError::Span { large, small } => ("coordinate-span", vec![*large, *small], vec![]),
     };
     let err = InvalidPartError::new_err(e.to_string());
     let value = err.value(py);

@@ -16,8 +16,10 @@
 //! [`Polygon::edge_length`] give the part as given, and [`Polygon::to_part_length`] turns
 //! a working length into the part's unit (records are converted before they leave the
 //! engine: margins, meets, certificates; patch lengths go in the other way).
-//! A part whose coordinates span more than the doubles' range (one so large and another
-//! so small that scaling would round it) keeps `scale = 0`.
+//! A part with detail so fine that scaling its largest coordinate down to `[1, 2)` would
+//! round it is scaled only as far as is exact; should its largest coordinate then stay
+//! beyond `2^64` (one coordinate near `1e300` and another near `1e-300`), it is refused
+//! ([`PolygonError::Span`]): no one frame keeps its constructions accurate.
 
 use super::{Feature, Finger, FingerError, Part};
 use crate::kernel::{dot_diff_sign, ldexp, orient2d, Approx, Dyadic, Ring, Sign};
@@ -38,6 +40,10 @@ pub enum PolygonError {
     RepeatedVertex { first: usize, second: usize, at: [f64; 2] },
     ZeroLengthEdge { edge: usize },
     SelfIntersection { first: usize, second: usize, at: [f64; 2] },
+    /// No power of two brings the largest coordinate near 1 without rounding another:
+    /// the part spans more than the doubles hold in one frame (constructions would
+    /// overflow or lose their digits).
+    Span { large: usize, small: usize },
 }
 
 impl std::fmt::Display for PolygonError {
@@ -59,6 +65,12 @@ impl std::fmt::Display for PolygonError {
                 f,
                 "edges e{first} and e{second} intersect near ({}, {}): the polygon is not simple",
                 at[0], at[1]
+            ),
+            PolygonError::Span { large, small } => write!(
+                f,
+                "the coordinates span more than doubles hold in one frame: v{large} is so large and v{small} \
+                 so small that no exact power-of-two scaling brings the part near 1 (margins, regions and \
+                 qualities would overflow or round away); scale the part or drop the tiny detail"
             ),
         }
     }
@@ -126,7 +138,7 @@ impl Polygon {
                 Sign::Positive => {}
             }
         }
-        let scale = working_scale(&vertices);
+        let scale = working_scale(&vertices)?;
         let working = if scale == 0 { vertices.clone() } else { vertices.iter().map(|v| [ldexp(v[0], -i64::from(scale)), ldexp(v[1], -i64::from(scale))]).collect() };
         let working_box = bounding_box(&working);
         let frame = torque_frame(&working);
@@ -359,16 +371,46 @@ fn exponent(x: f64) -> i32 {
     }
 }
 
-/// The scale that puts the largest coordinate in `[1, 2)`, or 0 when scaling would
-/// round some coordinate (a part spanning the whole range of doubles).
-fn working_scale(vertices: &[[f64; 2]]) -> i32 {
-    let big = vertices.iter().flat_map(|v| [v[0].abs(), v[1].abs()]).fold(0.0f64, f64::max);
+/// How far the working frame may leave `[1, 2)` for the largest coordinate: beyond it
+/// the constructions (products of up to a few coordinates) would near the ends of the
+/// doubles' range.
+const SPAN_LIMIT: i32 = 64;
+
+/// The exponent of the lowest set bit of a nonzero double.
+fn lowest_bit(x: f64) -> i32 {
+    let bits = x.abs().to_bits();
+    let (biased, mantissa) = ((bits >> 52) as i32, bits & ((1u64 << 52) - 1));
+    if biased == 0 {
+        -1074 + mantissa.trailing_zeros() as i32
+    } else {
+        biased - 1075 + (mantissa | (1u64 << 52)).trailing_zeros() as i32
+    }
+}
+
+/// The scale that puts the largest coordinate in `[1, 2)`. Scaling up is always exact;
+/// scaling down stops where it would round the finest coordinate (its lowest bit below
+/// `2^-1074`), and a part that then stays beyond `2^SPAN_LIMIT` is refused: it spans the
+/// whole range of doubles, and no one frame keeps its constructions accurate.
+fn working_scale(vertices: &[[f64; 2]]) -> Result<i32, PolygonError> {
+    let coords = || vertices.iter().flat_map(|v| [v[0], v[1]]);
+    let big = coords().map(f64::abs).fold(0.0f64, f64::max);
     if big == 0.0 {
-        return 0;
+        return Ok(0);
     }
     let s = exponent(big);
-    let exact = vertices.iter().flat_map(|v| [v[0], v[1]]).all(|c| ldexp(ldexp(c, -i64::from(s)), i64::from(s)) == c);
-    if exact { s } else { 0 }
+    if s <= 0 {
+        return Ok(s);
+    }
+    let finest = coords().filter(|c| *c != 0.0).map(lowest_bit).min().expect("a nonzero coordinate");
+    let scale = s.min(finest + 1074);
+    if s - scale > SPAN_LIMIT {
+        let at = |pred: &dyn Fn(f64) -> bool| vertices.iter().position(|v| pred(v[0]) || pred(v[1])).expect("present");
+        let large = at(&|c: f64| c.abs() == big);
+        let small = at(&|c: f64| c != 0.0 && lowest_bit(c) == finest);
+        return Err(PolygonError::Span { large, small });
+    }
+    debug_assert!(coords().all(|c| ldexp(ldexp(c, -i64::from(scale)), i64::from(scale)) == c));
+    Ok(scale)
 }
 
 /// Grasps of more fingers than this are refused (the O(m^3) tests stay instant).
@@ -801,6 +843,26 @@ mod tests {
         assert_eq!(q.orientation(), Orientation::Clockwise);
         assert_eq!(q.concave_vertices(), vec![2]);
         assert!(p.is_rectilinear());
+    }
+
+    #[test]
+    fn fine_detail_stops_the_working_scale_where_it_would_round() {
+        let at = |k: i32| ldexp(1.0, i64::from(k));
+        // Largest coordinate 2^100, finest bit 2^-1000: scaled by 2^-74 exactly, the
+        // largest coordinate 2^26 in the working frame.
+        let p = Polygon::new(vec![[0.0, 0.0], [at(100), 0.0], [at(100), at(100)], [at(-1000), at(100)]]).unwrap();
+        assert_eq!(p.scale(), 74);
+        assert_eq!(p.working_vertex(1), [at(26), 0.0]);
+        assert_eq!(p.working_vertex(3)[0], at(-1074));
+        // Without the fine detail: the largest coordinate in [1, 2).
+        let q = Polygon::new(vec![[0.0, 0.0], [at(100), 0.0], [at(100), at(100)], [0.0, at(100)]]).unwrap();
+        assert_eq!(q.scale(), 100);
+        // Beyond 2^64 even after the exact part of the scaling: refused, naming both.
+        let e = Polygon::new(vec![[0.0, 0.0], [1e300, 0.0], [1e300, 1e300], [1e-300, 1e300]]).unwrap_err();
+        assert!(matches!(e, PolygonError::Span { large: 1, small: 3 }), "{e:?}");
+        // A subnormal beside coordinates near 1 keeps the frame as given.
+        let r = Polygon::new(vec![[-5e-324, 0.0], [4.0, 0.0], [0.0, 4.0]]).unwrap();
+        assert_eq!(r.scale(), 0);
     }
 
     #[test]
