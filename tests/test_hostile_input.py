@@ -380,7 +380,9 @@ def _star_file(tmp_path, n: int = 300) -> str:
 
 
 def _stopped(args, sig, tmp_path, wait=1.5):
-    """(process, seconds from the signal to the exit, files left in tmp_path)."""
+    """(process, seconds from the signal to the exit, files left in tmp_path); the
+    process carries ``stderr_text`` and ``peak_mb`` (its own ``ru_maxrss``, from
+    ``wait4``)."""
     import signal
 
     before = set(tmp_path.iterdir())
@@ -391,9 +393,21 @@ def _stopped(args, sig, tmp_path, wait=1.5):
     assert p.poll() is None, "finished before the signal: the case is too small"
     t0 = time.perf_counter()
     p.send_signal(sig)
-    _, err = p.communicate(timeout=60)
-    p.stderr_text = err
-    return p, time.perf_counter() - t0, set(tmp_path.iterdir()) - before
+    while True:
+        pid, status, usage = os.wait4(p.pid, os.WNOHANG)
+        if pid:
+            break
+        if time.perf_counter() - t0 > 60:
+            p.kill()
+            os.wait4(p.pid, 0)
+            raise AssertionError(f"still running 60 s after the signal: {args}")
+        time.sleep(0.01)
+    seconds = time.perf_counter() - t0
+    p.returncode = os.waitstatus_to_exitcode(status)
+    p.stderr_text = p.stderr.read()
+    p.stderr.close()
+    p.peak_mb = usage.ru_maxrss / 1024
+    return p, seconds, set(tmp_path.iterdir()) - before
 
 
 @pytest.mark.parametrize("signame,status,word", [("SIGINT", 130, "interrupted"), ("SIGTERM", 143, "terminated")])
@@ -416,6 +430,7 @@ def test_a_signal_stops_within_a_second_and_leaves_no_partial_file(tmp_path, sig
     assert p.stderr_text.strip().endswith(word) or word in p.stderr_text, p.stderr_text
     assert len(p.stderr_text.strip().splitlines()) == 1, p.stderr_text
     assert seconds < 5, f"stopped {seconds:.1f} s after the signal"
+    assert p.peak_mb < MEMORY_MB, (p.peak_mb, what)
     assert not left - {Path(comb), Path(star)}, f"left behind: {left}"
 
 
