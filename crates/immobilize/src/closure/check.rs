@@ -118,11 +118,9 @@ pub fn check_valid_grasp(
     };
     let margin = if opts.margin && form_closure { Some(part.to_part_length(placement_margin(part, fingers))) } else { None };
     let force_margin = match (mu, force_closure) {
-        (Some(m), Some(true)) if opts.margin => Some(if m.sign().is_zero() {
-            part.to_part_length(placement_margin(part, fingers))
-        } else {
-            part.to_part_length(force_placement_margin(part, fingers, m))
-        }),
+        // Frictionless fingers: force closure is form closure, and its margin the margin.
+        (Some(m), Some(true)) if m.sign().is_zero() => margin,
+        (Some(m), Some(true)) if opts.margin => Some(part.to_part_length(force_placement_margin(part, fingers, m))),
         _ => None,
     };
     GraspVerdict {

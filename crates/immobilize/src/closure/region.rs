@@ -156,7 +156,7 @@ impl std::ops::Deref for CircuitF {
 }
 
 /// A combination in doubles for the region constructions (fixed storage: at most 8
-/// fingers, 16 force directions).
+/// fingers, [`MAX_NORMALS`] force directions).
 pub(crate) struct Model {
     pub(crate) items: [ItemF; MAX_NORMALS],
     edge_slots: [Option<EdgeF>; 8],

@@ -1,5 +1,6 @@
 //! The most robust region of one form-closure combination (thesis chapter 7, and
-//! beyond it for every combination type).
+//! beyond it for every combination type), and of one force-closure combination (the
+//! same search with the friction-cone edges for normals, [`best_force_region`]).
 //!
 //! **The most robust box** (the *margin*): maximise the smallest half-width `delta`
 //! (length units) of the intervals. For a pair of circuits `(C, C')` the conditions
@@ -136,7 +137,6 @@ impl<'m> Pair<'m> {
     }
 }
 
-/// The best box of a pair of circuits, by bisection on the half-width.
 /// The bounds on the half-width of a pair `(C, C')`: `(from C, from C')`, `H_C < 0`
 /// with every member at its best end, and `L_C' > 0` likewise (`INFINITY` when the
 /// condition holds whatever the width, `None` when it never holds). The pair's bound is
